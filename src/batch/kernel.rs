@@ -565,6 +565,7 @@ pub(super) fn run<L: Lane, R: Road + ?Sized>(
     let mut x = [L::splat(0.0); N_STATES];
     let mut valve_v = L::splat(0.0);
     let mut road_m = road.height(0.0);
+    let mut until_sample = 0;
     for step in 0..=steps {
         let t_s = step as f64 * dt;
         if !within_bounds(&x, L::splat(road_m), &bounds).all() {
@@ -588,9 +589,12 @@ pub(super) fn run<L: Lane, R: Road + ?Sized>(
                 break;
             }
         }
-        if step % per_sample == 0 {
+        // `step % per_sample == 0` without an integer division each step
+        if until_sample == 0 {
             valve_v = controller.update(&x);
+            until_sample = per_sample;
         }
+        until_sample -= 1;
         acc.observe(
             &x,
             L::splat(road_m),
@@ -604,8 +608,11 @@ pub(super) fn run<L: Lane, R: Road + ?Sized>(
         let road_end = road.height((step + 1) as f64 * dt);
         let road_at = [L::splat(road_m), road_mid_m, L::splat(road_end)];
         x = rk4_step(&plant, active, &x, dt, valve_v, road_at);
-        // as `crate::sim::simulate_plant`: decayed states flushed to zero
-        x = x.map(flush_lanes);
+        // as `crate::sim::simulate_plant`: decayed states flushed to zero (in place: `map`
+        // would copy the state through memcpy every step)
+        for v in &mut x {
+            *v = flush_lanes(*v);
+        }
         road_m = road_end;
     }
     diverged

@@ -1,6 +1,6 @@
 //! Batched runs: many independent runs of one road and timing stepped together, one per SIMD
-//! lane (8 with AVX-512, 4 with AVX2, 2 with NEON, 1 without), with the same bits per lane as
-//! the scalar run loop gives for that run.
+//! lane (8 with AVX2 or AVX-512, 4 with AVX2 alone, 2 with NEON, 1 without), with the same bits
+//! per lane as the scalar run loop gives for that run.
 //!
 //! Each lane is a [`LaneSpec`] (its plant, gains and controller design); a batch has one
 //! controller kind and one plant structure (all active or all passive), which is how the
@@ -19,11 +19,17 @@
 //! and shared by all lanes, as in the scalar loop; so is the `powf` of the VDV at the end.
 //!
 //! # Dispatch
-//! [`Isa::detect`] picks the fastest instruction set the CPU has at run time (AVX2 before
-//! AVX-512, as measured; stable Rust:
+//! [`Isa::detect`] picks the fastest kernel the CPU has at run time (stable Rust:
 //! `is_x86_feature_detected!` and `#[target_feature]` functions that instantiate the generic
 //! step for `V<8>` or `V<4>`); the environment variable `SUSP_ISA` (`scalar`, `avx2`,
-//! `avx512`, `neon`) forces one, e.g. to compare or to rule the batch out.
+//! `avx2x8`, `avx512`, `neon`) forces one, e.g. to compare or to rule the batch out.
+//!
+//! Eight lanes on AVX2 ([`Isa::Avx2x8`]) hold each value in two ymm registers: every
+//! instruction then has an independent twin, which hides the latency of the step's long
+//! dependency chains (RK4's four stages, the square roots and divisions of the orifice flow).
+//! Measured on the project's AMD EPYC (Zen 3) machines, that gives 1.36x the runs per second
+//! of four lanes in one register each, and 16 lanes (four registers) fall back to 0.87x of
+//! four: the registers run out and the state spills.
 //!
 //! A lane that diverges stops its own run: its [`Divergence`] (step, time, state, bound) is
 //! the scalar run's, its lane is parked at rest, and the other lanes go on.
@@ -63,13 +69,15 @@ pub struct RunOutput {
     pub cost_terms: [f64; 6],
 }
 
-/// An instruction set the batch can run on; the lane width follows from it.
+/// A kernel the batch can run on: an instruction set and its lane width.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Isa {
     /// One lane, plain `f64` (any CPU).
     Scalar,
-    /// x86_64 AVX2: 4 lanes of 256 bits.
+    /// x86_64 AVX2: 4 lanes, one 256-bit register per value.
     Avx2,
+    /// x86_64 AVX2: 8 lanes, two 256-bit registers per value (see the module docs).
+    Avx2x8,
     /// x86_64 AVX-512F: 8 lanes of 512 bits.
     Avx512,
     /// aarch64 NEON: 2 lanes of 128 bits.
@@ -103,13 +111,15 @@ pub enum BatchError {
     )]
     UnsupportedController(ControllerKind),
     /// `SUSP_ISA` names no instruction set.
-    #[error("`SUSP_ISA` = {0:?} is not an instruction set: use one of scalar, avx2, avx512, neon")]
+    #[error(
+        "`SUSP_ISA` = {0:?} is not an instruction set: use one of scalar, avx2, avx2x8, avx512, neon"
+    )]
     UnknownIsa(String),
 }
 
 impl Isa {
-    /// Every instruction set, narrowest first.
-    pub const ALL: [Isa; 4] = [Isa::Scalar, Isa::Neon, Isa::Avx2, Isa::Avx512];
+    /// Every kernel, narrowest first.
+    pub const ALL: [Isa; 5] = [Isa::Scalar, Isa::Neon, Isa::Avx2, Isa::Avx2x8, Isa::Avx512];
 
     /// Lanes per batch step.
     pub fn width(self) -> usize {
@@ -117,7 +127,7 @@ impl Isa {
             Isa::Scalar => 1,
             Isa::Neon => 2,
             Isa::Avx2 => 4,
-            Isa::Avx512 => 8,
+            Isa::Avx2x8 | Isa::Avx512 => 8,
         }
     }
 
@@ -126,6 +136,7 @@ impl Isa {
         match self {
             Isa::Scalar => "scalar",
             Isa::Avx2 => "avx2",
+            Isa::Avx2x8 => "avx2x8",
             Isa::Avx512 => "avx512",
             Isa::Neon => "neon",
         }
@@ -141,7 +152,7 @@ impl Isa {
         match self {
             Isa::Scalar => true,
             #[cfg(target_arch = "x86_64")]
-            Isa::Avx2 => std::arch::is_x86_feature_detected!("avx2"),
+            Isa::Avx2 | Isa::Avx2x8 => std::arch::is_x86_feature_detected!("avx2"),
             #[cfg(target_arch = "x86_64")]
             Isa::Avx512 => std::arch::is_x86_feature_detected!("avx512f"),
             #[cfg(target_arch = "aarch64")]
@@ -151,21 +162,45 @@ impl Isa {
         }
     }
 
-    /// The default instruction set: the fastest available one as measured here. AVX2 goes
-    /// before AVX-512: on this project's x86_64 machines `cargo bench --bench batch` gives
-    /// 490 runs/s with 4 AVX2 lanes against 440 with 8 AVX-512 lanes (the zmm divides and
-    /// square roots cost as much per lane, and the clock may drop), so the wider set only wins
-    /// where AVX2 is missing. Every set gives the same bits.
+    /// The default kernel: the fastest available one as measured (`cargo bench --bench
+    /// batch`). Eight AVX2 lanes go first: on this project's Zen 3 machines they run 1.36x
+    /// four, and on the Zen 4 machine of an earlier session four AVX2 lanes beat eight
+    /// AVX-512 ones (490 against 440 runs/s: Zen 4 splits a zmm operation into two ymm
+    /// halves). Every kernel gives the same bits.
     pub fn detect() -> Self {
-        [Isa::Avx2, Isa::Avx512, Isa::Neon]
+        [Isa::Avx2x8, Isa::Avx512, Isa::Avx2, Isa::Neon]
             .into_iter()
             .find(|isa| isa.is_available())
             .unwrap_or(Isa::Scalar)
     }
 
-    /// The instruction set of `width` lanes (1, 2, 4 or 8), available or not.
+    /// The kernel of `width` lanes (1, 2, 4 or 8): the available one in [`Self::detect`]'s
+    /// order, else any of that width (which [`Self::is_available`] then refuses).
     pub fn of_width(width: usize) -> Option<Self> {
-        Self::ALL.into_iter().find(|isa| isa.width() == width)
+        let of_width = [Isa::Avx2x8, Isa::Avx512, Isa::Avx2, Isa::Neon, Isa::Scalar]
+            .into_iter()
+            .filter(|isa| isa.width() == width);
+        of_width
+            .clone()
+            .find(|isa| isa.is_available())
+            .or_else(|| of_width.into_iter().next())
+    }
+
+    /// The kernel that runs a group of `live` lanes (at most [`Self::width`]) on this CPU the
+    /// fastest: this one for a full group; for a last partial group of the tuner's 50
+    /// candidates or of a sweep's draws, a narrower one that wastes fewer lanes (same bits on
+    /// any kernel). Measured (`cargo bench --bench batch`): one lane alone runs faster on the
+    /// 1-lane kernel than in a 4-lane group, and up to four in four AVX2 lanes than in eight.
+    pub fn for_remainder(self, live: usize) -> Self {
+        if live >= self.width() {
+            self
+        } else if live == 1 {
+            Isa::Scalar
+        } else if live <= 4 && self.width() == 8 && Isa::Avx2.is_available() {
+            Isa::Avx2
+        } else {
+            self
+        }
     }
 
     /// The available instruction sets, narrowest first.
@@ -206,8 +241,8 @@ pub fn run_batch<R: Road + ?Sized>(
 }
 
 /// [`run_batch`] on a given instruction set (an error if the CPU lacks it). Lanes are taken
-/// `isa.width()` at a time; a last partial group fills its spare lanes with copies that are
-/// dropped.
+/// `isa.width()` at a time; a last partial group runs on the narrowest kernel that holds it
+/// ([`Isa::for_remainder`]) and fills its spare lanes with copies that are dropped.
 pub fn run_batch_on<R: Road + ?Sized>(
     isa: Isa,
     road: &R,
@@ -252,7 +287,7 @@ pub fn run_batch_on<R: Road + ?Sized>(
     };
     let mut out = Vec::with_capacity(lanes.len());
     for group in lanes.chunks(isa.width()) {
-        out.extend(run_group(isa, &shared, group));
+        out.extend(run_group(isa.for_remainder(group.len()), &shared, group));
     }
     Ok(out)
 }
@@ -270,6 +305,9 @@ fn run_group<R: Road + ?Sized>(
         #[cfg(target_arch = "x86_64")]
         // SAFETY: `run_batch_on` checked that the CPU has AVX2.
         Isa::Avx2 => unsafe { x86::avx2(shared, group) },
+        #[cfg(target_arch = "x86_64")]
+        // SAFETY: as for `Isa::Avx2`.
+        Isa::Avx2x8 => unsafe { x86::avx2x8(shared, group) },
         // NEON is part of the aarch64 baseline: plain code vectorizes for it
         #[cfg(target_arch = "aarch64")]
         Isa::Neon => kernel::run::<V<2>, R>(shared, group),
@@ -306,6 +344,18 @@ mod x86 {
         group: &[LaneSpec],
     ) -> Vec<Result<RunOutput, Divergence>> {
         kernel::run::<V<4>, R>(shared, group)
+    }
+
+    /// 8 lanes in pairs of ymm registers.
+    ///
+    /// # Safety
+    /// The CPU must have AVX2.
+    #[target_feature(enable = "avx2")]
+    pub(super) unsafe fn avx2x8<R: Road + ?Sized>(
+        shared: &Shared<'_, R>,
+        group: &[LaneSpec],
+    ) -> Vec<Result<RunOutput, Divergence>> {
+        kernel::run::<V<8>, R>(shared, group)
     }
 }
 

@@ -10,9 +10,9 @@ use crate::batch::Isa;
 #[derive(Debug, Args, Clone)]
 pub struct LanesArgs {
     /// Runs stepped together per core: 1 (one at a time, the scalar run loop), 4 (AVX2) or 8
-    /// (AVX-512). Default: `SUSP_ISA` (scalar, avx2, avx512) if set, else AVX2 where the CPU
-    /// has it (measured faster than AVX-512 here), else the widest it has. The results are the
-    /// same bits with any value.
+    /// (AVX2 in register pairs, or AVX-512 without AVX2). Default: `SUSP_ISA` (scalar, avx2,
+    /// avx2x8, avx512) if set, else 8 where the CPU has AVX2 (measured fastest here), else the
+    /// widest it has. The results are the same bits with any value.
     #[arg(long, value_name = "N")]
     pub lanes: Option<usize>,
 }
@@ -22,9 +22,16 @@ impl LanesArgs {
     /// (exit 2) naming the flag or variable, its value and what this CPU offers if unavailable.
     pub fn isa(&self) -> Result<Isa, InputError> {
         let offered = || {
-            Isa::available()
+            let mut widths: Vec<(usize, Vec<&str>)> = Vec::new();
+            for isa in Isa::available() {
+                match widths.iter_mut().find(|(w, _)| *w == isa.width()) {
+                    Some((_, names)) => names.push(isa.name()),
+                    None => widths.push((isa.width(), vec![isa.name()])),
+                }
+            }
+            widths
                 .iter()
-                .map(|isa| format!("{} ({})", isa.width(), isa.name()))
+                .map(|(w, names)| format!("{w} ({})", names.join(" or ")))
                 .collect::<Vec<_>>()
                 .join(", ")
         };

@@ -316,11 +316,15 @@ impl<const N: usize> Lane for V<N> {
     }
     #[inline(always)]
     fn select(mask: M<N>, a: Self, b: Self) -> Self {
-        // bitwise blend: the mask lanes are all ones or all zeros
+        // the mask lanes are all ones or all zeros: a select on the sign bit, which LLVM
+        // emits as one blend (`vblendvpd`) rather than and/andnot/or
         let mut out = [0.0; N];
         for i in 0..N {
-            let m = mask.0[i];
-            out[i] = f64::from_bits((a.0[i].to_bits() & m) | (b.0[i].to_bits() & !m));
+            out[i] = if (mask.0[i] as i64) < 0 {
+                a.0[i]
+            } else {
+                b.0[i]
+            };
         }
         V(out)
     }

@@ -194,10 +194,12 @@ fn run_ok(args: &[&str]) -> tempfile::TempDir {
 
 /// `--lanes` for every width this CPU has.
 fn lane_counts() -> Vec<String> {
-    Isa::available()
+    let mut widths: Vec<String> = Isa::available()
         .into_iter()
         .map(|isa| isa.width().to_string())
-        .collect()
+        .collect();
+    widths.dedup();
+    widths
 }
 
 #[test]
