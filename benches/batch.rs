@@ -1,19 +1,36 @@
-//! Runs per second per core of the batch against today's scalar loop, side by side: eight
-//! closed-loop bump runs (fstsmc, 3 s, dt = Ts = 1e-4 s, metrics and cost terms, eight
-//! different plants) through `simulate` one after the other, and through `run_batch_on` at
-//! 1 lane (scalar), 4 lanes (AVX2) and 8 lanes (AVX-512), where the CPU has them.
-//! Targets (issue 12): 8 lanes >= 4x and 4 lanes >= 2.5x the scalar loop's runs/s.
+//! Issue 12's figures side by side in one run (`cargo bench --bench batch`):
+//! 1. runs per second per core of the batch against the scalar loop: eight closed-loop bump
+//!    runs (fstsmc, 3 s, dt = Ts = 1e-4 s, metrics and cost terms, eight different plants)
+//!    through `simulate` one after the other, and through `run_batch_on` on every kernel this
+//!    CPU has (1 lane, 4 AVX2 lanes, 8 AVX2 lanes in register pairs, 8 AVX-512 lanes);
+//! 2. a default `susp tune` (bump road, colony 100, 20 cycles, about 2 050 runs) on 1 and 2
+//!    threads, on the default kernel;
+//! 3. the sweep of `susp compare --uncertainty 1000` (1 000 plant draws x every default
+//!    controller x the three built-in roads) on 2 threads, on the default kernel.
+//!
+//! Targets (issue 12): 8 lanes >= 4x and 4 lanes >= 2.5x the scalar loop's runs/s; the tune
+//! <= 1.5 s and the sweep of 15 000 runs <= 10 s on 2 cores. Few samples for 2 and 3: one
+//! iteration takes seconds.
 
-use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+mod common;
+
+use criterion::{
+    BenchmarkId, Criterion, SamplingMode, Throughput, criterion_group, criterion_main,
+};
 use std::hint::black_box;
+use std::sync::atomic::AtomicBool;
+use std::time::Duration;
 use susp::batch::{Isa, LaneSpec, run_batch_on};
 use susp::control::{ControllerKind, Gains};
+use susp::road::RoadKind;
+use susp::robust::{self, RoadScenarios};
 use susp::sim::simulate;
+use susp::tune::abc;
 use susp::tune::cost::CostTerms;
 
 const RUNS: usize = 8;
 
-fn batch(c: &mut Criterion) {
+fn runs_per_core(c: &mut Criterion) {
     let config = susp::testing::paper_config();
     let kind = ControllerKind::Fstsmc;
     let scenario = susp::testing::bump_scenario(&config, kind);
@@ -33,6 +50,9 @@ fn batch(c: &mut Criterion) {
         })
         .collect();
     let mut group = c.benchmark_group("batch_bump_fstsmc");
+    group
+        .sample_size(10)
+        .measurement_time(Duration::from_secs(4));
     group.throughput(Throughput::Elements(RUNS as u64));
     group.bench_function("scalar_loop", |b| {
         b.iter(|| {
@@ -52,7 +72,7 @@ fn batch(c: &mut Criterion) {
             }
         })
     });
-    for isa in [Isa::Scalar, Isa::Avx2, Isa::Avx512] {
+    for isa in Isa::ALL {
         if !isa.is_available() {
             eprintln!("skipping {}: not available on this CPU", isa.name());
             continue;
@@ -68,9 +88,58 @@ fn batch(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group! {
-    name = benches;
-    config = Criterion::default().sample_size(10).measurement_time(std::time::Duration::from_secs(4));
-    targets = batch
+fn default_tune(c: &mut Criterion) {
+    let config = susp::testing::paper_config();
+    let (cost, bounds, settings) = common::tuning(&config);
+    let stop = AtomicBool::new(false);
+    let mut group = c.benchmark_group("tune_default");
+    group
+        .sample_size(10)
+        .sampling_mode(SamplingMode::Flat)
+        .warm_up_time(Duration::from_secs(1))
+        .measurement_time(Duration::from_secs(30));
+    for threads in [1, 2] {
+        let pool = common::pool(threads);
+        group.bench_function(BenchmarkId::new("threads", threads), |b| {
+            b.iter(|| {
+                let result = pool
+                    .install(|| {
+                        abc::minimize(black_box(&cost), &bounds, &settings, &stop, &mut |_| {})
+                    })
+                    .expect("default settings are valid");
+                assert!(result.best_cost.is_finite());
+                result.best_cost
+            })
+        });
+    }
+    group.finish();
 }
+
+fn compare_uncertainty(c: &mut Criterion) {
+    let config = susp::testing::paper_config();
+    let scenarios: Vec<RoadScenarios> = RoadKind::ALL
+        .iter()
+        .map(|&r| RoadScenarios::new(&config, r).expect("the built-in roads"))
+        .collect();
+    let controllers: Vec<(ControllerKind, Gains)> = ControllerKind::ALL
+        .iter()
+        .map(|&k| (k, config.gains))
+        .collect();
+    let draws = robust::draws(1, 1000, 0.2).expect("a valid spread");
+    let pool = common::pool(2);
+    let mut group = c.benchmark_group("compare_uncertainty_1000");
+    group
+        .sample_size(10)
+        .sampling_mode(SamplingMode::Flat)
+        .warm_up_time(Duration::from_secs(1))
+        .measurement_time(Duration::from_secs(60));
+    let runs = draws.len() * controllers.len() * scenarios.len();
+    group.throughput(Throughput::Elements(runs as u64));
+    group.bench_function(BenchmarkId::new("threads", 2), |b| {
+        b.iter(|| pool.install(|| robust::robustness(&config, &scenarios, &controllers, &draws)))
+    });
+    group.finish();
+}
+
+criterion_group!(benches, runs_per_core, default_tune, compare_uncertainty);
 criterion_main!(benches);

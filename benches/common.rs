@@ -17,3 +17,11 @@ pub fn tuning(config: &Config) -> (SuspensionCost, Bounds, AbcSettings) {
     let bounds = Bounds::new(lo, hi).expect("the paper's bounds are valid");
     (cost, bounds, t.abc.clone())
 }
+
+/// A rayon pool of `threads` workers.
+pub fn pool(threads: usize) -> rayon::ThreadPool {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .expect("a small thread pool")
+}
