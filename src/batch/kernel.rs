@@ -364,20 +364,31 @@ impl<L: Lane> Accumulators<L> {
         }
     }
 
-    /// `MetricsAccumulator::observe` and `CostTerms::observe` for one step.
+    /// `CostTerms::observe` for one step: the six sums of the tuning cost (which
+    /// `MetricsAccumulator::observe` shares).
     #[inline(always)]
-    fn observe(&mut self, x: &[L; N_STATES], road_m: L, valve_v: L, acc: L) {
-        let (one, zero) = (L::splat(1.0), L::splat(0.0));
-        self.peak_xs = self.peak_xs.max_peak(x[XS].abs());
+    fn observe_cost_terms(&mut self, x: &[L; N_STATES], road_m: L, valve_v: L, acc: L) {
         self.sum_xs2 = self.sum_xs2 + x[XS] * x[XS];
         self.sum_vs2 = self.sum_vs2 + x[VS] * x[VS];
         self.sum_acc2 = self.sum_acc2 + acc * acc;
-        self.peak_acc = self.peak_acc.max_peak(acc.abs());
         let defl = x[XS] - x[XU];
         self.sum_defl2 = self.sum_defl2 + defl * defl;
-        self.peak_defl = self.peak_defl.max_peak(defl.abs());
         let tyre_defl_m = x[XU] - road_m;
         self.sum_tyre2 = self.sum_tyre2 + tyre_defl_m * tyre_defl_m;
+        self.sum_u2 = self.sum_u2 + valve_v * valve_v;
+        self.count += 1;
+    }
+
+    /// The rest of `MetricsAccumulator::observe` for the step [`Self::observe_cost_terms`]
+    /// has just counted (`self.count` includes it).
+    #[inline(always)]
+    fn observe_metrics(&mut self, x: &[L; N_STATES], road_m: L, valve_v: L, acc: L) {
+        let (one, zero) = (L::splat(1.0), L::splat(0.0));
+        self.peak_xs = self.peak_xs.max_peak(x[XS].abs());
+        self.peak_acc = self.peak_acc.max_peak(acc.abs());
+        let defl = x[XS] - x[XU];
+        self.peak_defl = self.peak_defl.max_peak(defl.abs());
+        let tyre_defl_m = x[XU] - road_m;
         let tyre_extension_n = self.tyre_n_m * tyre_defl_m;
         let load_ratio = tyre_extension_n.abs() / self.static_load_n;
         self.peak_load = self.peak_load.max_peak(load_ratio);
@@ -386,14 +397,12 @@ impl<L: Lane> Accumulators<L> {
         self.peak_fa = self.peak_fa.max_peak(x[FA].abs());
         self.sum_power = self.sum_power + (x[FA] * (x[VS] - x[VU])).abs();
         let u = valve_v;
-        self.sum_u2 = self.sum_u2 + u * u;
-        if self.count > 0 {
+        if self.count > 1 {
             self.sum_du = self.sum_du + (u - self.previous_u).abs();
         }
         self.previous_u = u;
         let saturated = self.has_limit & u.abs().ge(self.u_limit);
         self.saturated = self.saturated + L::select(saturated, one, zero);
-        self.count += 1;
         // WkFilter::process: transposed direct form II biquads in cascade
         let mut a_w = acc;
         for (k, [b0, b1, b2, a1, a2]) in self.wk.into_iter().enumerate() {
@@ -534,9 +543,12 @@ fn culprit(
 }
 
 /// Runs `specs` (at most `L::WIDTH`; missing lanes repeat the last spec and are dropped) as
-/// `crate::sim::simulate` runs one, and returns each lane's outcome.
+/// `crate::sim::simulate` runs one, and returns each lane's outcome. Without `METRICS` only
+/// the cost terms are summed (what the tuner's paper cost needs; the Wk filter and the other
+/// metrics are about an eighth of the step) and the outcome's `metrics` mean nothing: the
+/// caller drops them.
 #[inline(always)]
-pub(super) fn run<L: Lane, R: Road + ?Sized>(
+pub(super) fn run<L: Lane, R: Road + ?Sized, const METRICS: bool>(
     shared: &Shared<'_, R>,
     specs: &[LaneSpec],
 ) -> Vec<Result<RunOutput, Divergence>> {
@@ -595,12 +607,11 @@ pub(super) fn run<L: Lane, R: Road + ?Sized>(
             until_sample = per_sample;
         }
         until_sample -= 1;
-        acc.observe(
-            &x,
-            L::splat(road_m),
-            valve_v,
-            plant.body_accel_m_s2(active, &x),
-        );
+        let body_accel = plant.body_accel_m_s2(active, &x);
+        acc.observe_cost_terms(&x, L::splat(road_m), valve_v, body_accel);
+        if METRICS {
+            acc.observe_metrics(&x, L::splat(road_m), valve_v, body_accel);
+        }
         if step == steps {
             break;
         }

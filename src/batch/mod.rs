@@ -251,6 +251,36 @@ pub fn run_batch_on<R: Road + ?Sized>(
     kind: ControllerKind,
     lanes: &[LaneSpec],
 ) -> Result<Vec<Result<RunOutput, Divergence>>, BatchError> {
+    run_lanes::<R, true>(isa, road, timing, limits, kind, lanes)
+}
+
+/// [`run_batch_on`] that sums only the tuning cost's terms ([`RunOutput::cost_terms`], the
+/// same bits): the tuner's paper cost needs nothing else, and leaving out the other metrics
+/// and the ISO 2631 filter saves about an eighth of each step.
+pub fn run_cost_terms_on<R: Road + ?Sized>(
+    isa: Isa,
+    road: &R,
+    timing: &Timing,
+    limits: &Limits,
+    kind: ControllerKind,
+    lanes: &[LaneSpec],
+) -> Result<Vec<Result<[f64; 6], Divergence>>, BatchError> {
+    let runs = run_lanes::<R, false>(isa, road, timing, limits, kind, lanes)?;
+    Ok(runs
+        .into_iter()
+        .map(|run| run.map(|o| o.cost_terms))
+        .collect())
+}
+
+/// [`run_batch_on`], with the metrics or only the cost terms.
+fn run_lanes<R: Road + ?Sized, const METRICS: bool>(
+    isa: Isa,
+    road: &R,
+    timing: &Timing,
+    limits: &Limits,
+    kind: ControllerKind,
+    lanes: &[LaneSpec],
+) -> Result<Vec<Result<RunOutput, Divergence>>, BatchError> {
     if !isa.is_available() {
         return Err(BatchError::Unavailable(isa));
     }
@@ -287,13 +317,17 @@ pub fn run_batch_on<R: Road + ?Sized>(
     };
     let mut out = Vec::with_capacity(lanes.len());
     for group in lanes.chunks(isa.width()) {
-        out.extend(run_group(isa.for_remainder(group.len()), &shared, group));
+        out.extend(run_group::<R, METRICS>(
+            isa.for_remainder(group.len()),
+            &shared,
+            group,
+        ));
     }
     Ok(out)
 }
 
 /// One group of at most `isa.width()` lanes on `isa` (available, checked by the caller).
-fn run_group<R: Road + ?Sized>(
+fn run_group<R: Road + ?Sized, const METRICS: bool>(
     isa: Isa,
     shared: &Shared<'_, R>,
     group: &[LaneSpec],
@@ -301,17 +335,17 @@ fn run_group<R: Road + ?Sized>(
     match isa {
         #[cfg(target_arch = "x86_64")]
         // SAFETY: `run_batch_on` checked that the CPU has AVX-512F.
-        Isa::Avx512 => unsafe { x86::avx512(shared, group) },
+        Isa::Avx512 => unsafe { x86::avx512::<R, METRICS>(shared, group) },
         #[cfg(target_arch = "x86_64")]
         // SAFETY: `run_batch_on` checked that the CPU has AVX2.
-        Isa::Avx2 => unsafe { x86::avx2(shared, group) },
+        Isa::Avx2 => unsafe { x86::avx2::<R, METRICS>(shared, group) },
         #[cfg(target_arch = "x86_64")]
         // SAFETY: as for `Isa::Avx2`.
-        Isa::Avx2x8 => unsafe { x86::avx2x8(shared, group) },
+        Isa::Avx2x8 => unsafe { x86::avx2x8::<R, METRICS>(shared, group) },
         // NEON is part of the aarch64 baseline: plain code vectorizes for it
         #[cfg(target_arch = "aarch64")]
-        Isa::Neon => kernel::run::<V<2>, R>(shared, group),
-        _ => kernel::run::<f64, R>(shared, group),
+        Isa::Neon => kernel::run::<V<2>, R, METRICS>(shared, group),
+        _ => kernel::run::<f64, R, METRICS>(shared, group),
     }
 }
 
@@ -327,11 +361,11 @@ mod x86 {
     /// # Safety
     /// The CPU must have AVX-512F.
     #[target_feature(enable = "avx512f")]
-    pub(super) unsafe fn avx512<R: Road + ?Sized>(
+    pub(super) unsafe fn avx512<R: Road + ?Sized, const METRICS: bool>(
         shared: &Shared<'_, R>,
         group: &[LaneSpec],
     ) -> Vec<Result<RunOutput, Divergence>> {
-        kernel::run::<V<8>, R>(shared, group)
+        kernel::run::<V<8>, R, METRICS>(shared, group)
     }
 
     /// 4 lanes in ymm registers.
@@ -339,11 +373,11 @@ mod x86 {
     /// # Safety
     /// The CPU must have AVX2.
     #[target_feature(enable = "avx2")]
-    pub(super) unsafe fn avx2<R: Road + ?Sized>(
+    pub(super) unsafe fn avx2<R: Road + ?Sized, const METRICS: bool>(
         shared: &Shared<'_, R>,
         group: &[LaneSpec],
     ) -> Vec<Result<RunOutput, Divergence>> {
-        kernel::run::<V<4>, R>(shared, group)
+        kernel::run::<V<4>, R, METRICS>(shared, group)
     }
 
     /// 8 lanes in pairs of ymm registers.
@@ -351,11 +385,11 @@ mod x86 {
     /// # Safety
     /// The CPU must have AVX2.
     #[target_feature(enable = "avx2")]
-    pub(super) unsafe fn avx2x8<R: Road + ?Sized>(
+    pub(super) unsafe fn avx2x8<R: Road + ?Sized, const METRICS: bool>(
         shared: &Shared<'_, R>,
         group: &[LaneSpec],
     ) -> Vec<Result<RunOutput, Divergence>> {
-        kernel::run::<V<8>, R>(shared, group)
+        kernel::run::<V<8>, R, METRICS>(shared, group)
     }
 }
 

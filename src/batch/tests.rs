@@ -161,6 +161,17 @@ fn assert_all_isas_match<R: Road + ?Sized>(
                 isa.name()
             );
         }
+        // the tuner's path sums the cost terms alone: the same bits, the same divergences
+        let terms = run_cost_terms_on(isa, road, timing, limits, kind, lanes).expect("runs");
+        for (lane, (t, r)) in terms.iter().zip(&reference).enumerate() {
+            let expected = r.as_ref().map(|o| o.cost_terms.map(f64::to_bits));
+            assert_eq!(
+                t.as_ref().map(|t| t.map(f64::to_bits)),
+                expected,
+                "{what}, {kind}, {}: lane {lane}'s cost terms differ from the scalar run",
+                isa.name()
+            );
+        }
     }
     reference
 }

@@ -37,6 +37,13 @@
 //! finite (and infinite) input. Underflow only zeroes terms below `2^-1022` that are added to a
 //! sum of at least 1. Far outside, `r -> 0` and `xi.xi -> 1` (the nearest set dominates).
 //! The fast form costs one `exp` per input (two only when `g` is subnormal, `h > 18.8`).
+//!
+//! The fourth neighbour on a side (`k = 0` upward, `k = 4` downward) is `r_4 = a^4 g^6 <= g^6`.
+//! When `g^6 < 2^-54` (`g < 2^-9`, `h > 1.77`; the paper's sets have `h = 2`, `g = 3.4e-4`,
+//! `g^6 = 1.4e-21`) it is below a quarter of an ulp of the sum `S1 >= 1` it is added to (and
+//! `r_4^2` of `S2 >= 1`), so adding it cannot change a bit under round-to-nearest: both forms
+//! skip it then (`fourth_is_negligible`), which saves a sixth of the estimator's work in the
+//! batched lanes, where every lane computes both sides.
 //! `exp` is [`crate::numeric::exp`] (fdlibm's, from `+ - * /`), not libm's, so the batched
 //! run loop (a masked lane form of [`FuzzyEstimator::xi_dot_xi`]) gets the same bits per lane.
 //!
@@ -126,6 +133,8 @@ pub struct FuzzyEstimator {
     g: f64,
     /// `g` is a normal number, so `b = g / a` is accurate (else `b` needs its own `exp`).
     g_is_normal: bool,
+    /// `g^6 < 2^-54`: the fourth neighbour on a side never changes `S1` or `S2` (module docs).
+    fourth_is_negligible: bool,
 }
 
 impl Default for FuzzyEstimator {
@@ -202,6 +211,8 @@ impl FuzzyEstimator {
             inv_width: 1.0 / width,
             g,
             g_is_normal: g >= f64::MIN_POSITIVE,
+            // g^6 computed with a margin for its own rounding
+            fourth_is_negligible: g * g * g * g * g * g < 0.5 * 2f64.powi(-54),
         }
     }
 
@@ -325,6 +336,7 @@ impl FuzzyEstimator {
         let z = (x - self.centres[k]) * self.inv_width;
         let mut sums = (1.0, 1.0); // the nearest set, relative membership 1
         match k {
+            0 if self.fourth_is_negligible => self.add_side::<3>(&mut sums, self.above(z)),
             0 => self.add_side::<4>(&mut sums, self.above(z)),
             1 => {
                 let (a, b) = self.interior_neighbours(z);
@@ -341,6 +353,7 @@ impl FuzzyEstimator {
                 self.add_side::<1>(&mut sums, a);
                 self.add_side::<3>(&mut sums, b);
             }
+            _ if self.fourth_is_negligible => self.add_side::<3>(&mut sums, self.below(z)),
             _ => self.add_side::<4>(&mut sums, self.below(z)),
         }
         sums
@@ -441,13 +454,15 @@ impl FuzzyEstimator {
         sums
     }
 
-    /// [`FuzzyEstimator::add_side`] with four terms, term `j` added where `mask[j]` is set.
+    /// [`FuzzyEstimator::add_side`] with four terms, term `j` added where `mask[j]` is set
+    /// (the fourth only when it is not negligible, as in the scalar form).
     #[inline(always)]
     fn add_side_lanes<L: Lane>(&self, (s1, s2): &mut (L, L), first: L, mask: [L::Mask; 4]) {
         let zero = L::splat(0.0);
         let g = L::splat(self.g);
         let (mut r, mut step) = (L::splat(1.0), first);
-        for m in mask {
+        let terms = if self.fourth_is_negligible { 3 } else { 4 };
+        for m in mask.into_iter().take(terms) {
             r = r * step;
             *s1 = *s1 + L::select(m, r, zero);
             *s2 = *s2 + L::select(m, r * r, zero);
@@ -477,6 +492,51 @@ mod tests {
             (fast - explicit).abs() <= AGREE * fast,
             "fast {fast} vs explicit {explicit} at {x:?} for {est:?}"
         );
+    }
+
+    #[test]
+    fn skipping_the_fourth_neighbour_changes_no_bit() {
+        let skip = FuzzyEstimator::paper();
+        assert!(skip.fourth_is_negligible, "the paper's g = {}", skip.g);
+        let all = FuzzyEstimator {
+            fourth_is_negligible: false,
+            ..skip
+        };
+        // the edge sets' sides (k = 0 and 4) where the fourth term is largest: x at the
+        // midpoints next to the edge centres (a or b = 1), near them, and random x
+        let c = skip.centres();
+        let d = skip.spacing();
+        let mut xs = vec![c[0] + 0.5 * d, c[4] - 0.5 * d, c[0], c[4], -1e300, 1e300];
+        let mut rng = seeded(5);
+        for _ in 0..50_000 {
+            xs.push(uniform(&mut rng, c[0] - 2.0 * d, c[4] + 2.0 * d));
+            xs.push(c[0] + 0.5 * d - uniform(&mut rng, 0.0, 1e-6));
+            xs.push(c[4] - 0.5 * d + uniform(&mut rng, 0.0, 1e-6));
+        }
+        for x in xs {
+            let (a, b) = (skip.input_sums(x), all.input_sums(x));
+            assert_eq!(
+                (a.0.to_bits(), a.1.to_bits()),
+                (b.0.to_bits(), b.1.to_bits()),
+                "{x}"
+            );
+            let xi = [x, 0.1, -x, 0.3];
+            assert_eq!(skip.xi_dot_xi(&xi).to_bits(), all.xi_dot_xi(&xi).to_bits());
+            let expected = all.xi_dot_xi(&xi).to_bits();
+            assert_eq!(skip.xi_dot_xi_lanes(xi).to_bits(), expected);
+            let lanes = skip.xi_dot_xi_lanes(xi.map(<crate::numeric::V<4> as Lane>::splat));
+            assert!(lanes.0.iter().all(|l| l.to_bits() == expected), "{x}");
+        }
+        // sets that overlap more keep the fourth term
+        let wide = FuzzyEstimator::new(-1.0, 0.5, 0.5).expect("valid sets");
+        assert!(!wide.fourth_is_negligible);
+        // ... and for them skipping it would move results (so the comparison above can fail)
+        let forced = FuzzyEstimator {
+            fourth_is_negligible: true,
+            ..wide
+        };
+        let x = wide.centres()[0];
+        assert_ne!(forced.input_sums(x).0, wide.input_sums(x).0);
     }
 
     /// eq. 28 exactly as printed: plain Gaussians, no scaling (fine where nothing underflows).

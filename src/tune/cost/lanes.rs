@@ -7,7 +7,7 @@
 //! so a candidate costs the same bits alone, in a batch of any width, or on the scalar path.
 
 use super::{SuspensionCost, combine};
-use crate::batch::{Isa, LaneSpec, run_batch_on};
+use crate::batch::{Isa, LaneSpec, run_cost_terms_on};
 use crate::control::{ControllerKind, Gains};
 use crate::model::ActuatorKind;
 use crate::tune::abc::{Evaluation, Problem};
@@ -65,7 +65,7 @@ impl SuspensionCost {
                     rattle_space_m: scenario.rattle_space_m,
                 })
                 .collect();
-            let runs = run_batch_on(
+            let runs = run_cost_terms_on(
                 self.isa,
                 &*scenario.road,
                 &scenario.timing,
@@ -79,7 +79,7 @@ impl SuspensionCost {
             for (total, run) in totals.iter_mut().zip(runs) {
                 // a diverged run costs +inf, as in `of_gains` (which stops at the first one)
                 *total += match run {
-                    Ok(o) => combine(&o.cost_terms, &road.passive_terms, &weights, self.normalize),
+                    Ok(terms) => combine(&terms, &road.passive_terms, &weights, self.normalize),
                     Err(_) => f64::INFINITY,
                 };
             }
