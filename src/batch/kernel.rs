@@ -141,6 +141,10 @@ fn rk4_step<L: Lane>(
     out
 }
 
+/// The neighbours per side the paper's fuzzy sets need ([`FuzzyEstimator::side_terms`]; a
+/// constant so the lanes' code has no branch on it, checked in [`Controller::new`]).
+const PAPER_SIDE_TERMS: usize = 3;
+
 /// The cascade of [`crate::control::AnyController`] per lane: outer law, then the force PID
 /// ([`crate::control::ForcePid`]) and its clamp.
 struct Controller<L> {
@@ -176,9 +180,11 @@ impl<L: Lane> Controller<L> {
     fn new(kind: ControllerKind, ts_s: f64, specs: &[LaneSpec]) -> Self {
         let g = |f: fn(&crate::control::Gains) -> f64| L::from_fn(|i| f(&specs[i].gains));
         let zero = L::splat(0.0);
+        let estimator = FuzzyEstimator::paper();
+        assert_eq!(estimator.side_terms(), PAPER_SIDE_TERMS);
         Self {
             kind,
-            estimator: FuzzyEstimator::paper(),
+            estimator,
             ts: L::splat(ts_s),
             kp: g(|g| g.kp),
             ki: g(|g| g.ki),
@@ -250,7 +256,9 @@ impl<L: Lane> Controller<L> {
     #[inline(always)]
     fn fstsmc(&mut self, x: &[L; N_STATES]) -> L {
         let s = x[VS] + self.c * x[XS];
-        let xi_xi = self.estimator.xi_dot_xi_lanes([x[XS], x[VS], x[XU], x[VU]]);
+        let xi_xi = self
+            .estimator
+            .xi_dot_xi_lanes::<L, PAPER_SIDE_TERMS>([x[XS], x[VS], x[XU], x[VU]]);
         let sgn_s = s.sgn();
         let uc = L::splat(-0.5) * s * self.phi_hat * xi_xi
             - self.c * x[VS]
