@@ -2,7 +2,8 @@
 //! 1. runs per second per core of the batch against the scalar loop: eight closed-loop bump
 //!    runs (fstsmc, 3 s, dt = Ts = 1e-4 s, metrics and cost terms, eight different plants)
 //!    through `simulate` one after the other, and through `run_batch_on` on every kernel this
-//!    CPU has (1 lane, 4 AVX2 lanes, 8 AVX2 lanes in register pairs, 8 AVX-512 lanes);
+//!    CPU has (1 lane, 4 AVX2 lanes, 8 AVX2 lanes in register pairs, 8 AVX-512 lanes), and the
+//!    tuner's cost-terms-only path on the default kernel;
 //! 2. a default `susp tune` (bump road, colony 100, 20 cycles, about 2 050 runs) on 1 and 2
 //!    threads, on the default kernel;
 //! 3. the sweep of `susp compare --uncertainty 1000` (1 000 plant draws x every default
@@ -20,7 +21,7 @@ use criterion::{
 use std::hint::black_box;
 use std::sync::atomic::AtomicBool;
 use std::time::Duration;
-use susp::batch::{Isa, LaneSpec, run_batch_on};
+use susp::batch::{Isa, LaneSpec, run_batch_on, run_cost_terms_on};
 use susp::control::{ControllerKind, Gains};
 use susp::road::RoadKind;
 use susp::robust::{self, RoadScenarios};
@@ -85,6 +86,14 @@ fn runs_per_core(c: &mut Criterion) {
             })
         });
     }
+    // the tuner's path: the cost terms alone, on the default kernel
+    let isa = Isa::detect();
+    group.bench_function(format!("cost_terms_{}_{}", isa.width(), isa.name()), |b| {
+        b.iter(|| {
+            run_cost_terms_on(isa, road, &timing, &config.limits, kind, black_box(&lanes))
+                .expect("runs")
+        })
+    });
     group.finish();
 }
 
