@@ -19,8 +19,10 @@ fn main() {
             plant.vehicle.sprung_mass_kg = 250.0 + 10.0 * i as f64;
             LaneSpec {
                 plant,
+                actuator_kind: config.actuator_kind,
                 gains: Gains::paper(),
                 design_sprung_mass_kg: config.vehicle.sprung_mass_kg,
+                design_vehicle: config.vehicle,
                 u_max_v: config.u_max_v,
                 rattle_space_m: config.rattle_space_m,
             }

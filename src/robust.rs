@@ -320,9 +320,8 @@ pub fn robustness_on_until(
 }
 
 /// [`run_perturbed`] of every draw in `group`, as lanes of one batch on `isa`; `None` when the
-/// batch cannot run it (a scenario whose valve limit is not the controller's: the batch has
-/// one limit for both; the ideal actuator, which the lanes do not model; lqr, which they do
-/// not implement).
+/// batch cannot run it (a scenario whose valve limit or sample period is not the controller's:
+/// the batch has one of each for both).
 fn run_lanes(
     isa: Isa,
     config: &Config,
@@ -332,20 +331,18 @@ fn run_lanes(
     group: &[Draw],
 ) -> Option<Vec<Option<Metrics>>> {
     let design = config.controller_design();
-    // the lanes model the hydraulic actuator only
-    if scenario.u_max_v != design.u_max_v
-        || scenario.timing.ts_s != design.ts_s
-        || scenario.actuator_kind != crate::model::ActuatorKind::Hydraulic
-    {
+    if scenario.u_max_v != design.u_max_v || scenario.timing.ts_s != design.ts_s {
         return None;
     }
     let lanes: Vec<LaneSpec> = group
         .iter()
         .map(|draw| LaneSpec {
             plant: draw.apply_to(&scenario.plant),
+            actuator_kind: scenario.actuator_kind,
             gains: *gains,
-            // the controller keeps the nominal mass, as in `run_perturbed`
+            // the controller keeps the nominal mass and LQR design, as in `run_perturbed`
             design_sprung_mass_kg: design.sprung_mass_kg,
+            design_vehicle: design.nominal_vehicle,
             u_max_v: design.u_max_v,
             rattle_space_m: scenario.rattle_space_m,
         })

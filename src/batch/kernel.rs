@@ -8,7 +8,7 @@
 #![allow(clippy::needless_range_loop)]
 
 use super::{LaneSpec, RunOutput};
-use crate::control::{ControllerKind, FuzzyEstimator};
+use crate::control::{ControllerKind, FuzzyEstimator, Lqr};
 use crate::metrics::iso2631::WkFilter;
 use crate::model::{FA, N_STATES, StateVar, VS, VU, XS, XU, XV};
 use crate::numeric::tiny::{NEGLIGIBLE, flush_lanes};
@@ -16,14 +16,38 @@ use crate::numeric::{Lane, Mask};
 use crate::road::Road;
 use crate::sim::{Divergence, Limits, Metrics, Timing};
 
+/// The plant structure of a batch (every lane's): what drives the body besides spring and
+/// damper.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) enum Actuation {
+    /// No actuator: [`crate::model::QuarterCar::passive`].
+    Passive,
+    /// The hydraulic actuator of [`crate::model::QuarterCar::derivative`].
+    Hydraulic,
+    /// The ideal force source of [`crate::model::IdealForceCar`]: `Fa = Fd` set at each
+    /// sample and held (dFa/dt = 0), no spool.
+    Ideal,
+}
+
+impl Actuation {
+    /// Its name in [`super::BatchError::MixedPlants`].
+    pub fn name(self) -> &'static str {
+        match self {
+            Actuation::Passive => "passive",
+            Actuation::Hydraulic => "hydraulic",
+            Actuation::Ideal => "ideal",
+        }
+    }
+}
+
 /// What every lane of a batch shares.
 pub(super) struct Shared<'a, R: ?Sized> {
     pub road: &'a R,
     pub timing: &'a Timing,
     pub limits: &'a Limits,
     pub kind: ControllerKind,
-    /// Whether the plants have their actuator (the same for every lane of a batch).
-    pub active: bool,
+    /// The plants' structure (the same for every lane of a batch).
+    pub actuation: Actuation,
     pub filter: &'a WkFilter,
 }
 
@@ -68,20 +92,31 @@ impl<L: Lane> Plant<L> {
         }
     }
 
-    /// [`crate::model::QuarterCar::derivative`], operation for operation.
+    /// [`crate::model::QuarterCar::derivative`] (and [`crate::model::IdealForceCar`]'s),
+    /// operation for operation.
     #[inline(always)]
-    fn derivative(&self, active: bool, x: &[L; N_STATES], valve_v: L, road_m: L) -> [L; N_STATES] {
+    fn derivative(
+        &self,
+        actuation: Actuation,
+        x: &[L; N_STATES],
+        valve_v: L,
+        road_m: L,
+    ) -> [L; N_STATES] {
         let (xs, vs, xu, vu) = (x[XS], x[VS], x[XU], x[VU]);
         let zero = L::splat(0.0);
-        let (force_n, dfa, dxv) = if active {
-            let (fa, xv) = (x[FA], x[XV]);
-            let drop_pa = self.psup - xv.sgn() * fa / self.ap;
-            let ssqrt = drop_pa.sgn() * drop_pa.abs().sqrt();
-            let dfa = self.neg_sigma_ap2 * (vs - vu) - self.beta * fa + self.gamma_ap * xv * ssqrt;
-            let dxv = (-xv + self.kc * valve_v) / self.tau;
-            (fa, dfa, dxv)
-        } else {
-            (zero, zero, zero)
+        let (force_n, dfa, dxv) = match actuation {
+            Actuation::Hydraulic => {
+                let (fa, xv) = (x[FA], x[XV]);
+                let drop_pa = self.psup - xv.sgn() * fa / self.ap;
+                let ssqrt = drop_pa.sgn() * drop_pa.abs().sqrt();
+                let dfa =
+                    self.neg_sigma_ap2 * (vs - vu) - self.beta * fa + self.gamma_ap * xv * ssqrt;
+                let dxv = (-xv + self.kc * valve_v) / self.tau;
+                (fa, dfa, dxv)
+            }
+            // the held Fa; the valve command is ignored
+            Actuation::Ideal => (x[FA], zero, zero),
+            Actuation::Passive => (zero, zero, zero),
         };
         let suspension_n = self.ks * (xs - xu) + self.cs * (vs - vu);
         let tyre_n = self.kt * (xu - road_m);
@@ -95,10 +130,14 @@ impl<L: Lane> Plant<L> {
         ]
     }
 
-    /// [`crate::model::QuarterCar::body_accel_m_s2`].
+    /// [`crate::model::QuarterCar::body_accel_m_s2`] (the ideal car's is the same expression).
     #[inline(always)]
-    fn body_accel_m_s2(&self, active: bool, x: &[L; N_STATES]) -> L {
-        let force_n = if active { x[FA] } else { L::splat(0.0) };
+    fn body_accel_m_s2(&self, actuation: Actuation, x: &[L; N_STATES]) -> L {
+        let force_n = if actuation == Actuation::Passive {
+            L::splat(0.0)
+        } else {
+            x[FA]
+        };
         (-self.ks * (x[XS] - x[XU]) - self.cs * (x[VS] - x[VU]) + force_n) / self.ms
     }
 }
@@ -122,16 +161,16 @@ fn axpy<L: Lane>(x: &[L; N_STATES], k: &[L; N_STATES], h: f64) -> [L; N_STATES] 
 #[inline(always)]
 fn rk4_step<L: Lane>(
     plant: &Plant<L>,
-    active: bool,
+    actuation: Actuation,
     x: &[L; N_STATES],
     dt_s: f64,
     valve_v: L,
     road_m: [L; 3],
 ) -> [L; N_STATES] {
-    let k1 = plant.derivative(active, x, valve_v, road_m[0]);
-    let k2 = plant.derivative(active, &axpy(x, &k1, 0.5 * dt_s), valve_v, road_m[1]);
-    let k3 = plant.derivative(active, &axpy(x, &k2, 0.5 * dt_s), valve_v, road_m[1]);
-    let k4 = plant.derivative(active, &axpy(x, &k3, dt_s), valve_v, road_m[2]);
+    let k1 = plant.derivative(actuation, x, valve_v, road_m[0]);
+    let k2 = plant.derivative(actuation, &axpy(x, &k1, 0.5 * dt_s), valve_v, road_m[1]);
+    let k3 = plant.derivative(actuation, &axpy(x, &k2, 0.5 * dt_s), valve_v, road_m[1]);
+    let k4 = plant.derivative(actuation, &axpy(x, &k3, dt_s), valve_v, road_m[2]);
     let sixth = L::splat(dt_s / 6.0);
     let two = L::splat(2.0);
     let mut out = *x;
@@ -161,6 +200,8 @@ struct Controller<L> {
     body_kp: L,
     body_ki: L,
     body_kd: L,
+    /// The LQR gain on `[xs - xu, vs, xu - xr, vu]`, per lane (0 for the other modes).
+    lqr: [L; 4],
     /// The controller's nominal body mass.
     ms: L,
     // internal state
@@ -193,6 +234,11 @@ impl<L: Lane> Controller<L> {
             body_kp: g(|g| g.body_kp),
             body_ki: g(|g| g.body_ki),
             body_kd: g(|g| g.body_kd),
+            lqr: if kind == ControllerKind::Lqr {
+                lqr_gains(specs)
+            } else {
+                [zero; 4]
+            },
             ms: L::from_fn(|i| specs[i].design_sprung_mass_kg),
             force_integral: zero,
             previous_error: zero,
@@ -216,18 +262,27 @@ impl<L: Lane> Controller<L> {
         }
     }
 
-    /// One sample: the held valve command [V].
+    /// One sample on the road height `road_m` [m]: the desired force Fd [N] and the valve
+    /// command [V], both held ([`crate::control::Controller::update_on_road`]).
     #[inline(always)]
-    fn update(&mut self, x: &[L; N_STATES]) -> L {
+    fn update(&mut self, x: &[L; N_STATES], road_m: L) -> (L, L) {
         let desired_force_n = match self.kind {
-            ControllerKind::Passive => return L::splat(0.0),
+            ControllerKind::Passive => return (L::splat(0.0), L::splat(0.0)),
             ControllerKind::Pid => self.displacement_pid(x),
             ControllerKind::Smc => self.smc(x),
             ControllerKind::Stsmc => self.stsmc(x),
             ControllerKind::Fstsmc => self.fstsmc(x),
-            ControllerKind::Lqr => unreachable!("run_batch_on rejects lqr"),
+            ControllerKind::Lqr => self.lqr(x, road_m),
         };
-        self.force_pid(desired_force_n, x[FA])
+        (desired_force_n, self.force_pid(desired_force_n, x[FA]))
+    }
+
+    /// [`crate::control::Lqr`]: `Fd = -K z`, `z = [xs - xu, vs, xu - xr, vu]`, summed left to
+    /// right.
+    #[inline(always)]
+    fn lqr(&self, x: &[L; N_STATES], road_m: L) -> L {
+        let k = &self.lqr;
+        -(k[0] * (x[XS] - x[XU]) + k[1] * x[VS] + k[2] * (x[XU] - road_m) + k[3] * x[VU])
     }
 
     /// [`crate::control::ForcePid::valve_v`].
@@ -291,6 +346,25 @@ impl<L: Lane> Controller<L> {
     }
 }
 
+/// Per lane, the gain [`Lqr::new`] designs for its gains' weights on its design vehicle, as
+/// [`crate::control::AnyController::new`] does for one run. Neighbouring lanes usually share
+/// the design (the Monte Carlo draws, the padding), which is then solved once.
+fn lqr_gains<L: Lane>(specs: &[LaneSpec]) -> [L; 4] {
+    let design = |s: &LaneSpec| (s.gains.lqr_rho_tyre, s.gains.lqr_rho_defl, s.design_vehicle);
+    let mut gains: Vec<[f64; 4]> = Vec::with_capacity(specs.len());
+    for (i, spec) in specs.iter().enumerate() {
+        let gain = match i.checked_sub(1) {
+            Some(j) if design(&specs[j]) == design(spec) => gains[j],
+            _ => {
+                let k = *Lqr::new(&spec.gains, &spec.design_vehicle).gain();
+                [k[0], k[1], k[2], k[3]]
+            }
+        };
+        gains.push(gain);
+    }
+    std::array::from_fn(|j| L::from_fn(|i| gains[i][j]))
+}
+
 /// [`crate::sim::MetricsAccumulator`] (with its [`crate::metrics::iso2631::ComfortAccumulator`])
 /// and [`crate::tune::cost::CostTerms`] per lane. Counts of steps are shared (every live lane
 /// sees the same steps); per-lane counts are whole numbers in f64, exact below 2^53.
@@ -328,9 +402,11 @@ struct Accumulators<L: Lane> {
 }
 
 impl<L: Lane> Accumulators<L> {
-    fn new(specs: &[LaneSpec], active: bool, filter: &WkFilter) -> Self {
+    fn new(specs: &[LaneSpec], actuation: Actuation, filter: &WkFilter) -> Self {
         let zero = L::splat(0.0);
-        // as MetricsAccumulator::new: no saturation count without an actuator
+        // as MetricsAccumulator::new: no saturation count without an actuator (the ideal
+        // car's scenario plant has one, so its valve command is counted as the hydraulic's)
+        let active = actuation != Actuation::Passive;
         let limit = |i: usize| specs[i].u_max_v.filter(|_| active);
         Self {
             tyre_n_m: L::from_fn(|i| specs[i].plant.vehicle.tyre_n_m),
@@ -549,12 +625,12 @@ pub(super) fn run<L: Lane, R: Road + ?Sized>(
         timing,
         limits,
         kind,
-        active,
+        actuation,
         filter,
     } = *shared;
     let plant = Plant::<L>::new(specs);
     let mut controller = Controller::<L>::new(kind, timing.ts_s, specs);
-    let mut acc = Accumulators::<L>::new(specs, active, filter);
+    let mut acc = Accumulators::<L>::new(specs, actuation, filter);
     let bounds: [L; N_STATES] = std::array::from_fn(|i| L::splat(bound(limits, i)));
     let mut diverged: Vec<Option<Divergence>> = vec![None; L::WIDTH];
     let mut remaining = live;
@@ -591,7 +667,12 @@ pub(super) fn run<L: Lane, R: Road + ?Sized>(
         }
         // `step % per_sample == 0` without an integer division each step
         if until_sample == 0 {
-            valve_v = controller.update(&x);
+            let desired_force_n;
+            (desired_force_n, valve_v) = controller.update(&x, L::splat(road_m));
+            // `IdealForceCar::hold`: Fa = Fd from this sample on
+            if actuation == Actuation::Ideal {
+                x[FA] = desired_force_n;
+            }
             until_sample = per_sample;
         }
         until_sample -= 1;
@@ -599,7 +680,7 @@ pub(super) fn run<L: Lane, R: Road + ?Sized>(
             &x,
             L::splat(road_m),
             valve_v,
-            plant.body_accel_m_s2(active, &x),
+            plant.body_accel_m_s2(actuation, &x),
         );
         if step == steps {
             break;
@@ -607,7 +688,7 @@ pub(super) fn run<L: Lane, R: Road + ?Sized>(
         let road_mid_m = L::splat(road.height(t_s + 0.5 * dt));
         let road_end = road.height((step + 1) as f64 * dt);
         let road_at = [L::splat(road_m), road_mid_m, L::splat(road_end)];
-        x = rk4_step(&plant, active, &x, dt, valve_v, road_at);
+        x = rk4_step(&plant, actuation, &x, dt, valve_v, road_at);
         // as `crate::sim::simulate_plant`: decayed states flushed to zero (in place: `map`
         // would copy the state through memcpy every step)
         for v in &mut x {

@@ -3,14 +3,14 @@
 //! per lane as the scalar run loop gives for that run.
 //!
 //! Each lane is a [`LaneSpec`] (its plant, gains and controller design); a batch has one
-//! controller kind and one plant structure (all active or all passive), which is how the
-//! consumers batch anyway (the tuner's candidates, the Monte Carlo draws of one mode). Per lane
+//! controller kind and one plant structure (all passive, all with the hydraulic actuator or all
+//! with the ideal one), which is how the consumers batch anyway (the tuner's candidates, the Monte Carlo draws of one mode). Per lane
 //! the result is what [`crate::sim::run`] returns, plus the tuning cost's terms
 //! ([`crate::tune::cost::CostTerms::means`]) from the same run.
 //!
 //! # Same bits as one run
-//! The step (RK4, plant, sampled controller with the fuzzy estimator, metrics, ISO 2631
-//! filter, divergence checks) is written once over [`crate::numeric::Lane`] and follows the
+//! The step (RK4, plant with the hydraulic or the ideal actuator, sampled controller with the
+//! fuzzy estimator or the LQR gain, metrics, ISO 2631 filter, divergence checks) is written once over [`crate::numeric::Lane`] and follows the
 //! scalar code operation for operation; branches (sgn, saturation, the orifice root's sign, the
 //! fuzzy estimator's nearest set) are masks and selects. IEEE `+ - * / sqrt` give the same
 //! bits in any lane of any width, Rust never fuses `a * b + c`, and the one transcendental in
@@ -38,22 +38,30 @@ mod kernel;
 
 use crate::control::{ControllerKind, Gains};
 use crate::metrics::iso2631::{ComfortError, WkFilter};
-use crate::model::QuarterCar;
+use crate::model::{ActuatorKind, QuarterCar, Vehicle};
 use crate::numeric::V;
 use crate::road::Road;
 use crate::sim::{Divergence, Limits, Metrics, Timing};
-use kernel::Shared;
+use kernel::{Actuation, Shared};
 
 /// One run of a batch: the plant it drives and the controller it is driven by.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LaneSpec {
     /// The plant (possibly with perturbed parameters).
     pub plant: QuarterCar,
+    /// Which actuator an active plant has, as [`crate::sim::Scenario::actuator_kind`]: the
+    /// hydraulic one of `plant.actuator`, or the ideal force source
+    /// ([`crate::model::IdealForceCar`]). Ignored for the passive car.
+    pub actuator_kind: ActuatorKind,
     /// The controller's gains.
     pub gains: Gains,
     /// The body mass the controller is designed for, Fd = Ms uc [kg] (the nominal mass, also
     /// when the plant's is perturbed).
     pub design_sprung_mass_kg: f64,
+    /// The vehicle the LQR gain is designed for, as
+    /// [`crate::control::ControllerDesign::nominal_vehicle`] (nominal under a perturbed plant);
+    /// read by `lqr` only.
+    pub design_vehicle: Vehicle,
     /// Valve command limit [V] of the controller and of the saturation measure; `None` for none.
     pub u_max_v: Option<f64>,
     /// Rattle-space limit [m] of the working-space measure.
@@ -87,9 +95,9 @@ pub enum Isa {
 /// Why a batch could not run.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum BatchError {
-    /// Lanes with and without the actuator in one batch.
+    /// Lanes of different plant structures (passive, hydraulic, ideal) in one batch.
     #[error(
-        "lane {lane}'s plant is {found} but lane 0's is {expected}: a batch runs one plant structure (all active or all passive)"
+        "lane {lane}'s plant is {found} but lane 0's is {expected}: a batch runs one plant structure (all passive, all hydraulic or all ideal)"
     )]
     MixedPlants {
         /// The first lane that differs from lane 0.
@@ -105,11 +113,6 @@ pub enum BatchError {
     /// The instruction set is not available on this CPU.
     #[error("instruction set `{}` is not available on this CPU", .0.name())]
     Unavailable(Isa),
-    /// A controller the lanes do not implement.
-    #[error(
-        "controller `{0}` is not available in batched runs (the lanes implement passive, pid, smc, stsmc and fstsmc); run it with `sim::run`"
-    )]
-    UnsupportedController(ControllerKind),
     /// `SUSP_ISA` names no instruction set.
     #[error(
         "`SUSP_ISA` = {0:?} is not an instruction set: use one of scalar, avx2, avx2x8, avx512, neon"
@@ -254,15 +257,11 @@ pub fn run_batch_on<R: Road + ?Sized>(
     if !isa.is_available() {
         return Err(BatchError::Unavailable(isa));
     }
-    if kind == ControllerKind::Lqr {
-        return Err(BatchError::UnsupportedController(kind));
-    }
-    let structure = |spec: &LaneSpec| {
-        if spec.plant.actuator.is_some() {
-            "active"
-        } else {
-            "passive"
-        }
+    // as `crate::sim::simulate`: the ideal car only where the plant has an actuator
+    let structure = |spec: &LaneSpec| match (spec.plant.actuator, spec.actuator_kind) {
+        (None, _) => Actuation::Passive,
+        (Some(_), ActuatorKind::Hydraulic) => Actuation::Hydraulic,
+        (Some(_), ActuatorKind::Ideal) => Actuation::Ideal,
     };
     let Some(first) = lanes.first() else {
         return Ok(Vec::new());
@@ -270,8 +269,8 @@ pub fn run_batch_on<R: Road + ?Sized>(
     if let Some(lane) = lanes.iter().position(|s| structure(s) != structure(first)) {
         return Err(BatchError::MixedPlants {
             lane,
-            expected: structure(first),
-            found: structure(&lanes[lane]),
+            expected: structure(first).name(),
+            found: structure(&lanes[lane]).name(),
         });
     }
     // ComfortAccumulator::new's check and filter (`MetricsAccumulator::new` in the scalar run)
@@ -282,7 +281,7 @@ pub fn run_batch_on<R: Road + ?Sized>(
         timing,
         limits,
         kind,
-        active: first.plant.actuator.is_some(),
+        actuation: structure(first),
         filter: &filter,
     };
     let mut out = Vec::with_capacity(lanes.len());

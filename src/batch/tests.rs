@@ -1,18 +1,21 @@
 //! Bit identity of the batch with the scalar run loop, on every instruction set this CPU has.
 
+use std::sync::Arc;
+
 use super::*;
 use crate::config::{self, Config};
 use crate::control::{AnyController, ControllerDesign};
-use crate::model::{Actuator, Vehicle};
+use crate::model::Actuator;
 use crate::rng::{SuspRng, seeded, uniform};
 use crate::road::RoadKind;
 use crate::road::RoadProfile;
-use crate::sim::{MetricsAccumulator, simulate_plant};
+use crate::sim::Scenario;
 use crate::tune::cost::CostTerms;
 
-/// The reference: the scalar loop with the observers `run_plant` and `run_terms` use.
-fn scalar_run<R: Road + ?Sized>(
-    road: &R,
+/// The reference: [`crate::sim::run`] (which picks the hydraulic or the ideal car) with the
+/// cost terms observing, and the controller `AnyController` builds for the lane's design.
+fn scalar_run(
+    road: &RoadProfile,
     timing: &Timing,
     limits: &Limits,
     kind: ControllerKind,
@@ -22,23 +25,22 @@ fn scalar_run<R: Road + ?Sized>(
         sprung_mass_kg: spec.design_sprung_mass_kg,
         u_max_v: spec.u_max_v,
         ts_s: timing.ts_s,
-        nominal_vehicle: spec.plant.vehicle,
+        nominal_vehicle: spec.design_vehicle,
     };
     let mut controller = AnyController::new(kind, &spec.gains, &design);
-    let mut metrics =
-        MetricsAccumulator::new(&spec.plant, timing.dt_s, spec.rattle_space_m, spec.u_max_v)
-            .expect("valid step");
+    let scenario = Scenario {
+        plant: spec.plant,
+        actuator_kind: spec.actuator_kind,
+        road: Arc::new(road.clone()),
+        timing: *timing,
+        limits: *limits,
+        rattle_space_m: spec.rattle_space_m,
+        u_max_v: spec.u_max_v,
+    };
     let mut terms = CostTerms::default();
-    simulate_plant(
-        &spec.plant,
-        road,
-        &mut controller,
-        timing,
-        limits,
-        &mut (&mut metrics, &mut terms),
-    )?;
+    let metrics = crate::sim::run(&scenario, &mut controller, &mut terms)?;
     Ok(RunOutput {
-        metrics: metrics.finish(),
+        metrics,
         cost_terms: terms.means(),
     })
 }
@@ -57,11 +59,13 @@ fn bits(outcome: &Result<RunOutput, Divergence>) -> Result<Vec<u64>, (Divergence
     }
 }
 
-fn nominal(config: &Config, kind: ControllerKind) -> LaneSpec {
+fn nominal(config: &Config, kind: ControllerKind, actuator_kind: ActuatorKind) -> LaneSpec {
     LaneSpec {
         plant: config.plant(kind),
+        actuator_kind,
         gains: Gains::paper(),
         design_sprung_mass_kg: config.vehicle.sprung_mass_kg,
+        design_vehicle: config.vehicle,
         u_max_v: config.u_max_v,
         rattle_space_m: config.rattle_space_m,
     }
@@ -73,7 +77,10 @@ fn factor(rng: &mut SuspRng, lo: f64, hi: f64) -> f64 {
 }
 
 /// A lane with the plant within +-40 % of nominal and the gains within 1/3..3x of the paper's
-/// (so some lanes are well outside the tuned region), now and then no valve limit.
+/// (so some lanes are well outside the tuned region), now and then no valve limit. The
+/// controller's design (Ms, the LQR's vehicle) stays `base`'s, as in the Monte Carlo; about
+/// half the lanes keep the LQR weights (neighbours then share a design), the others get their
+/// own within 1/3..3x.
 fn random_spec(rng: &mut SuspRng, base: &LaneSpec) -> LaneSpec {
     let mut f = |lo: f64, hi: f64| factor(rng, lo, hi);
     let v = base.plant.vehicle;
@@ -101,6 +108,15 @@ fn random_spec(rng: &mut SuspRng, base: &LaneSpec) -> LaneSpec {
         body_ki: g.body_ki * f(1.0 / 3.0, 3.0),
         body_kd: g.body_kd * f(1.0 / 3.0, 3.0),
         ..gains
+    };
+    let gains = if f(1.0, 10.0) < 10f64.sqrt() {
+        gains
+    } else {
+        Gains {
+            lqr_rho_tyre: g.lqr_rho_tyre * f(1.0 / 3.0, 3.0),
+            lqr_rho_defl: g.lqr_rho_defl * f(1.0 / 3.0, 3.0),
+            ..gains
+        }
     };
     let u_max_v = if f(1.0, 10.0) < 1.5 {
         None
@@ -138,8 +154,8 @@ fn available_isas() -> Vec<Isa> {
 
 /// Runs `lanes` on every available instruction set and checks each lane against its scalar
 /// run, bit for bit; returns the scalar outcomes.
-fn assert_all_isas_match<R: Road + ?Sized>(
-    road: &R,
+fn assert_all_isas_match(
+    road: &RoadProfile,
     timing: &Timing,
     limits: &Limits,
     kind: ControllerKind,
@@ -157,37 +173,13 @@ fn assert_all_isas_match<R: Road + ?Sized>(
             assert_eq!(
                 bits(b),
                 bits(r),
-                "{what}, {kind}, {}: lane {lane} differs from the scalar run\nbatch  {b:?}\nscalar {r:?}",
+                "{what}, {kind}, {} actuator, {}: lane {lane} differs from the scalar run\nbatch  {b:?}\nscalar {r:?}",
+                lanes[lane].actuator_kind.name(),
                 isa.name()
             );
         }
     }
     reference
-}
-
-#[test]
-fn lqr_is_refused_by_name() {
-    let config = config::from_str("").expect("defaults");
-    let (_, road) = roads(&config).into_iter().next().expect("a road");
-    let timing = Timing {
-        dt_s: 1e-4,
-        ts_s: 1e-4,
-        duration_s: 0.01,
-    };
-    let e = run_batch_on(
-        Isa::Scalar,
-        &road,
-        &timing,
-        &config.limits,
-        ControllerKind::Lqr,
-        &[],
-    )
-    .unwrap_err();
-    assert_eq!(
-        e,
-        super::BatchError::UnsupportedController(ControllerKind::Lqr)
-    );
-    assert!(e.to_string().contains("`lqr` is not available"), "{e}");
 }
 
 #[test]
@@ -203,12 +195,18 @@ fn every_mode_and_road_gives_the_scalar_bits_on_every_isa() {
                 ts_s,
                 duration_s,
             };
-            // lqr is not a lane controller (run_batch_on rejects it, tested below)
-            for kind in ControllerKind::ALL
+            // the passive car is the same plant with either actuator kind
+            let cases = ControllerKind::ALL
                 .into_iter()
-                .filter(|&k| k != ControllerKind::Lqr)
-            {
-                let base = nominal(&config, kind);
+                .map(|k| (k, ActuatorKind::Hydraulic))
+                .chain(
+                    ControllerKind::ALL
+                        .into_iter()
+                        .filter(|k| k.is_active())
+                        .map(|k| (k, ActuatorKind::Ideal)),
+                );
+            for (kind, actuator_kind) in cases {
+                let base = nominal(&config, kind, actuator_kind);
                 // 11 lanes: a full group and a partial one at widths 8 and 4
                 let mut lanes = vec![base];
                 lanes.extend((0..10).map(|_| random_spec(&mut rng, &base)));
@@ -231,7 +229,7 @@ fn a_diverging_lane_is_reported_as_alone_and_leaves_the_others_alone() {
         duration_s: 1.0,
     };
     let kind = ControllerKind::Fstsmc;
-    let base = nominal(&config, kind);
+    let base = nominal(&config, kind, ActuatorKind::Hydraulic);
     let mut rng = seeded(5);
     let mut lanes: Vec<LaneSpec> = (0..9).map(|_| random_spec(&mut rng, &base)).collect();
     // positive force feedback without a valve limit runs away; a tight force bound catches it
@@ -278,8 +276,12 @@ fn mixed_plants_empty_batches_and_missing_isas_are_handled() {
     let config = config::from_str("").expect("defaults");
     let road = (*config.road(RoadKind::Bump).expect("bump")).clone();
     let timing = config.timing_for(RoadKind::Bump);
-    let active = nominal(&config, ControllerKind::Fstsmc);
-    let passive = nominal(&config, ControllerKind::Passive);
+    let active = nominal(&config, ControllerKind::Fstsmc, ActuatorKind::Hydraulic);
+    let ideal = LaneSpec {
+        actuator_kind: ActuatorKind::Ideal,
+        ..active
+    };
+    let passive = nominal(&config, ControllerKind::Passive, ActuatorKind::Hydraulic);
     let err = run_batch_on(
         Isa::Scalar,
         &road,
@@ -293,11 +295,40 @@ fn mixed_plants_empty_batches_and_missing_isas_are_handled() {
         err,
         BatchError::MixedPlants {
             lane: 2,
-            expected: "active",
+            expected: "hydraulic",
             found: "passive"
         }
     );
     assert!(err.to_string().contains("lane 2"), "{err}");
+    let err = run_batch_on(
+        Isa::Scalar,
+        &road,
+        &timing,
+        &config.limits,
+        ControllerKind::Lqr,
+        &[ideal, active],
+    );
+    assert_eq!(
+        err,
+        Err(BatchError::MixedPlants {
+            lane: 1,
+            expected: "ideal",
+            found: "hydraulic"
+        })
+    );
+    // as in `sim::simulate`, the actuator kind of a passive car does not matter
+    let passive_ideal = LaneSpec {
+        actuator_kind: ActuatorKind::Ideal,
+        ..passive
+    };
+    assert_all_isas_match(
+        &road,
+        &timing,
+        &config.limits,
+        ControllerKind::Passive,
+        &[passive, passive_ideal],
+        "passive with either actuator kind",
+    );
     let none = run_batch_on(
         Isa::Scalar,
         &road,
@@ -334,4 +365,43 @@ fn mixed_plants_empty_batches_and_missing_isas_are_handled() {
     assert_eq!(Isa::from_name("avx512"), Some(Isa::Avx512));
     assert_eq!(Isa::from_name("sse9"), None);
     assert!(Isa::detect().is_available());
+}
+
+#[test]
+fn lqr_on_the_ideal_actuator_stops_each_lane_at_its_own_force_bound() {
+    // Fa = Fd is set at the sample and checked at the next step, as in the scalar loop: a force
+    // bound at the median of the lanes' peak forces stops the lanes above it, each at its step
+    let config = config::from_str("").expect("defaults");
+    let road = (*config.road(RoadKind::Bump).expect("bump")).clone();
+    let timing = Timing {
+        dt_s: 1e-4,
+        ts_s: 2e-4,
+        duration_s: 1.0,
+    };
+    let kind = ControllerKind::Lqr;
+    let base = nominal(&config, kind, ActuatorKind::Ideal);
+    let mut rng = seeded(9);
+    let lanes: Vec<LaneSpec> = (0..9).map(|_| random_spec(&mut rng, &base)).collect();
+    let free = assert_all_isas_match(&road, &timing, &config.limits, kind, &lanes, "free");
+    let mut peaks: Vec<f64> = free
+        .iter()
+        .map(|r| r.as_ref().expect("settles").metrics.peak_actuator_force_n)
+        .collect();
+    peaks.sort_by(f64::total_cmp);
+    let limits = Limits {
+        force_n: peaks[peaks.len() / 2],
+        ..config.limits
+    };
+    let bounded = assert_all_isas_match(&road, &timing, &limits, kind, &lanes, "force bound");
+    let stopped: Vec<&Divergence> = bounded.iter().filter_map(|r| r.as_ref().err()).collect();
+    assert_eq!(stopped.len(), lanes.len() / 2, "{stopped:?}");
+    assert!(
+        stopped
+            .iter()
+            .all(|d| d.state == crate::model::StateVar::Fa)
+    );
+    assert!(
+        stopped.iter().any(|d| d.step != stopped[0].step),
+        "{stopped:?}"
+    );
 }

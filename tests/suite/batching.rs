@@ -72,6 +72,12 @@ fn the_batched_cost_of_every_candidate_is_the_scalar_cost() {
     let cost = SuspensionCost::new(&tight, &Gains::paper()).unwrap();
     let scalar = batched_equals_scalar(&cost, &points[..5]);
     assert!(scalar.iter().all(|e| *e == Evaluation::DIVERGED));
+    // the ideal actuator runs in the lanes too, and is not the hydraulic one
+    let ideal = config::from_str("[actuator]\nkind = \"ideal\"\n[sim]\nduration = 0.4\n").unwrap();
+    let hydraulic = config::from_str("[sim]\nduration = 0.4\n").unwrap();
+    let of = |c: &config::Config| SuspensionCost::new(c, &Gains::paper()).unwrap();
+    let scalar = batched_equals_scalar(&of(&ideal), &points[..5]);
+    assert_ne!(scalar, batched_equals_scalar(&of(&hydraulic), &points[..5]));
 }
 
 #[test]
@@ -117,7 +123,17 @@ fn metric_bits(m: &Option<Metrics>) -> Option<Vec<u64>> {
 
 #[test]
 fn robustness_gives_the_same_bits_with_batching_on_and_off_on_one_and_two_threads() {
-    let config = config::from_str("[sim]\nduration = 0.5\n").unwrap();
+    for actuator in ["hydraulic", "ideal"] {
+        robustness_gives_the_same_bits_on(actuator);
+    }
+}
+
+/// Every controller, lqr included, on the hydraulic or the ideal actuator.
+fn robustness_gives_the_same_bits_on(actuator: &str) {
+    let config = config::from_str(&format!(
+        "[actuator]\nkind = \"{actuator}\"\n[sim]\nduration = 0.5\n"
+    ))
+    .unwrap();
     let roads: Vec<RoadScenarios> = [RoadKind::Bump, RoadKind::Random]
         .into_iter()
         .map(|r| RoadScenarios::new(&config, r).unwrap())
@@ -163,7 +179,7 @@ fn robustness_gives_the_same_bits_with_batching_on_and_off_on_one_and_two_thread
         for threads in [1, 2] {
             assert!(
                 on(isa, threads) == reference,
-                "{} on {threads} threads",
+                "{actuator}: {} on {threads} threads",
                 isa.name()
             );
         }
@@ -210,7 +226,7 @@ fn tune_and_compare_give_the_same_files_with_any_lanes_and_threads() {
         "--roads",
         "bump",
         "--controllers",
-        "passive,fstsmc",
+        "passive,fstsmc,lqr",
         "--uncertainty",
         "9",
         "--duration",

@@ -111,8 +111,20 @@ fn the_paper_setting_gives_the_bits_of_the_paper_cost_and_the_same_search() {
 
 #[test]
 fn lanes_give_the_scalar_bits_for_objectives_constraints_and_draws() {
-    let config = small("worst");
-    let scalar = DesignProblem::new(&config, &Gains::paper()).unwrap();
+    let hydraulic = small("worst");
+    let ideal = config::from_str(&format!(
+        "[actuator]\nkind = \"ideal\"\n{}",
+        SMALL.replace("AGG", "worst")
+    ))
+    .unwrap();
+    for config in [hydraulic, ideal] {
+        lanes_give_the_scalar_bits_on(&config);
+    }
+}
+
+/// The lanes against the scalar runs on `config` (the hydraulic or the ideal actuator).
+fn lanes_give_the_scalar_bits_on(config: &config::Config) {
+    let scalar = DesignProblem::new(config, &Gains::paper()).unwrap();
     let lanes = scalar.clone().with_lanes(Some(Isa::detect()));
     assert_eq!(scalar.plants().len(), 3, "nominal + 2 draws");
     let xs = points(&scalar, 5);

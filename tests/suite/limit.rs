@@ -197,9 +197,9 @@ fn limit_refuses_another_waviness_and_bad_bounds() {
         .stderr(predicate::str::contains("--defl-bound = -1"));
 }
 
-/// The SIMD lanes model the hydraulic actuator only, so a sweep on the ideal actuator must
-/// take the scalar path: each draw's metrics are those of `run_perturbed` on the ideal plant
-/// (and differ from the hydraulic ones), and lqr, which the lanes do not implement, runs too.
+/// A sweep on the ideal actuator (in SIMD lanes, as every sweep) runs the ideal plant: each
+/// draw's metrics are those of `run_perturbed` on the ideal plant (and differ from the
+/// hydraulic ones), for fstsmc and lqr alike.
 #[test]
 fn a_sweep_on_the_ideal_actuator_runs_the_ideal_plant() {
     use susp::robust::{RoadScenarios, draws, robustness, run_perturbed};

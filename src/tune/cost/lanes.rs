@@ -9,7 +9,6 @@
 use super::{SuspensionCost, combine};
 use crate::batch::{Isa, LaneSpec, run_batch_on};
 use crate::control::{ControllerKind, Gains};
-use crate::model::ActuatorKind;
 use crate::tune::abc::{Evaluation, Problem};
 
 impl Problem for SuspensionCost {
@@ -27,12 +26,7 @@ impl Problem for SuspensionCost {
             .chunks_exact(dim)
             .map(|x| self.base_gains.with_tuned_vector(x))
             .collect();
-        // the lanes model the hydraulic actuator only: an ideal one runs the scalar path
-        let ideal = self
-            .roads
-            .iter()
-            .any(|r| r.scenarios.active.actuator_kind != ActuatorKind::Hydraulic);
-        if self.isa == Isa::Scalar || ideal {
+        if self.isa == Isa::Scalar {
             for (g, e) in gains.iter().zip(out.iter_mut()) {
                 *e = Evaluation::from_cost(self.of_gains(g));
             }
@@ -59,8 +53,10 @@ impl SuspensionCost {
                 .iter()
                 .map(|g| LaneSpec {
                     plant: scenario.plant,
+                    actuator_kind: scenario.actuator_kind,
                     gains: *g,
                     design_sprung_mass_kg: self.design.sprung_mass_kg,
+                    design_vehicle: self.design.nominal_vehicle,
                     u_max_v: self.design.u_max_v,
                     rattle_space_m: scenario.rattle_space_m,
                 })
