@@ -4,19 +4,22 @@
 //!
 //! Each lane is a [`LaneSpec`] (its plant, gains and controller design); a batch has one
 //! controller kind and one plant structure (all passive, all with the hydraulic actuator or all
-//! with the ideal one), which is how the consumers batch anyway (the tuner's candidates, the Monte Carlo draws of one mode). Per lane
-//! the result is what [`crate::sim::run`] returns, plus the tuning cost's terms
+//! with the ideal one), which is how the consumers batch anyway (the tuner's candidates, the
+//! Monte Carlo draws of one mode). Every controller mode runs in the lanes. Per lane the result
+//! is what [`crate::sim::run`] returns, plus the tuning cost's terms
 //! ([`crate::tune::cost::CostTerms::means`]) from the same run.
 //!
 //! # Same bits as one run
 //! The step (RK4, plant with the hydraulic or the ideal actuator, sampled controller with the
-//! fuzzy estimator or the LQR gain, metrics, ISO 2631 filter, divergence checks) is written once over [`crate::numeric::Lane`] and follows the
-//! scalar code operation for operation; branches (sgn, saturation, the orifice root's sign, the
-//! fuzzy estimator's nearest set) are masks and selects. IEEE `+ - * / sqrt` give the same
-//! bits in any lane of any width, Rust never fuses `a * b + c`, and the one transcendental in
-//! the step, `exp` in the fuzzy estimator, is [`crate::numeric::exp`] from `+ - * /` on both
-//! paths. The road (libm `cos` for the bumps) is evaluated once per stage time in scalar code
-//! and shared by all lanes, as in the scalar loop; so is the `powf` of the VDV at the end.
+//! fuzzy estimator or the LQR gain, metrics, ISO 2631 filter, divergence checks) is written
+//! once over [`crate::numeric::Lane`] and follows the scalar code operation for operation;
+//! branches (sgn, saturation, the orifice root's sign, the fuzzy estimator's nearest set) are
+//! masks and selects. IEEE `+ - * / sqrt` give the same bits in any lane of any width, Rust
+//! never fuses `a * b + c`, and the one transcendental in the step, `exp` in the fuzzy
+//! estimator, is [`crate::numeric::exp`] from `+ - * /` on both paths. The road (libm `cos`
+//! for the bumps) is evaluated once per stage time in scalar code and shared by all lanes, as
+//! in the scalar loop; so is the `powf` of the VDV at the end. The LQR gain is solved in scalar
+//! code when the batch starts, per lane as `AnyController::new` solves it for one run.
 //!
 //! # Dispatch
 //! [`Isa::detect`] picks the fastest kernel the CPU has at run time (stable Rust:
