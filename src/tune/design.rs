@@ -238,8 +238,21 @@ impl DesignProblem {
             .with_tuned_vector(&self.space.to_physical(y))
     }
 
-    /// Every run of `kind` with each of `gains` (scalar or in lanes): `out[c][r][d]`.
-    fn run_all(&self, kind: ControllerKind, gains: &[Gains]) -> Vec<Vec<Vec<Outcome>>> {
+    /// Whether scoring a candidate reads its metrics (an objective, a constraint or a front);
+    /// without, the paper's cost reads only the cost terms.
+    fn needs_metrics(&self) -> bool {
+        !(self.objective.is_empty() && self.constraints.is_empty() && self.pareto.is_empty())
+    }
+
+    /// Every run of `kind` with each of `gains` (scalar or in lanes): `out[c][r][d]`. Without
+    /// `metrics`, lanes sum only the cost terms (an eighth less work a step) and the outcomes'
+    /// metrics are zeros, for a caller that reads the cost alone.
+    fn run_all(
+        &self,
+        kind: ControllerKind,
+        gains: &[Gains],
+        metrics: bool,
+    ) -> Vec<Vec<Vec<Outcome>>> {
         let mut out: Vec<Vec<Vec<Outcome>>> =
             vec![Vec::with_capacity(self.roads.len()); gains.len()];
         for road in &self.roads {
@@ -260,14 +273,22 @@ impl DesignProblem {
                             })
                         })
                         .collect();
-                    match batch::run_batch_on(
-                        isa,
-                        &*scenario.road,
-                        &scenario.timing,
-                        &scenario.limits,
-                        kind,
-                        &specs,
-                    ) {
+                    let (road, timing, limits) =
+                        (&*scenario.road, &scenario.timing, &scenario.limits);
+                    let runs = if metrics {
+                        batch::run_batch_on(isa, road, timing, limits, kind, &specs)
+                    } else {
+                        batch::run_cost_terms_on(isa, road, timing, limits, kind, &specs).map(
+                            |runs| {
+                                let with_terms = |cost_terms| RunOutput {
+                                    metrics: Metrics::default(),
+                                    cost_terms,
+                                };
+                                runs.into_iter().map(|r| r.map(with_terms)).collect()
+                            },
+                        )
+                    };
+                    match runs {
                         Ok(v) => v,
                         // the instruction set was checked when it was chosen and the
                         // structure is one per call: fall back to the scalar runs
@@ -371,7 +392,7 @@ impl DesignProblem {
     /// Runs and scores `kind` with `gains` (the full gains, e.g. the paper's or passive's).
     pub fn assess(&self, kind: ControllerKind, gains: &Gains) -> Assessment {
         let runs = self
-            .run_all(kind, std::slice::from_ref(gains))
+            .run_all(kind, std::slice::from_ref(gains), true)
             .pop()
             .unwrap_or_default();
         self.score(runs)
@@ -388,7 +409,8 @@ impl DesignProblem {
         }
         let dim = points.len() / count;
         let gains: Vec<Gains> = points.chunks_exact(dim).map(|y| self.gains_of(y)).collect();
-        self.run_all(ControllerKind::Fstsmc, &gains)
+        // the optimizer reads the cost, objectives and violation only
+        self.run_all(ControllerKind::Fstsmc, &gains, self.needs_metrics())
             .into_iter()
             .map(|runs| self.score(runs))
             .collect()
