@@ -30,9 +30,9 @@
 //! Eight lanes on AVX2 ([`Isa::Avx2x8`]) hold each value in two ymm registers: every
 //! instruction then has an independent twin, which hides the latency of the step's long
 //! dependency chains (RK4's four stages, the square roots and divisions of the orifice flow).
-//! Measured on the project's AMD EPYC (Zen 3) machines, that gives 1.36x the runs per second
-//! of four lanes in one register each, and 16 lanes (four registers) fall back to 0.87x of
-//! four: the registers run out and the state spills.
+//! Measured on the project's AMD EPYC (Zen 3) machine, that gives 1.24x the runs per second
+//! of four lanes in one register each, and 16 lanes (four registers, an experiment) fell to
+//! 0.64x of eight: the registers run out and the state spills.
 //!
 //! A lane that diverges stops its own run: its [`Divergence`] (step, time, state, bound) is
 //! the scalar run's, its lane is parked at rest, and the other lanes go on.
@@ -169,7 +169,7 @@ impl Isa {
     }
 
     /// The default kernel: the fastest available one as measured (`cargo bench --bench
-    /// batch`). Eight AVX2 lanes go first: on this project's Zen 3 machines they run 1.36x
+    /// batch`). Eight AVX2 lanes go first: on this project's Zen 3 machine they run 1.24x
     /// four, and on the Zen 4 machine of an earlier session four AVX2 lanes beat eight
     /// AVX-512 ones (490 against 440 runs/s: Zen 4 splits a zmm operation into two ymm
     /// halves). Every kernel gives the same bits.
