@@ -1,7 +1,8 @@
 //! `susp tune`: ABC over the eight FSTSMC gains, in parallel, the same bits on any number of
 //! threads; Ctrl-C ends after the current phase and still writes the best so far.
 //!
-//! The problem is [`crate::tune::design::DesignProblem`]: the paper's cost by default, or
+//! The flow is [`crate::tune::run::Tuning`] (shared with the Python package), its problem
+//! [`crate::tune::design::DesignProblem`]: the paper's cost by default, or
 //! `[tune.objective]` on metrics, `[tune.constraints]`, log-scaled bounds and robust draws;
 //! with `[tune.pareto]` / `--pareto` a front by the multi-objective ABC ([`pareto`]).
 //!
@@ -31,9 +32,8 @@ use crate::io::report::{align, metrics_table};
 use crate::road::RoadKind;
 use crate::sim::Metrics;
 use crate::tune::Normalize;
-use crate::tune::abc::{self, CycleRecord, Neighbour};
-use crate::tune::design::{DesignError, DesignProblem};
-use crate::tune::summary;
+use crate::tune::abc::CycleRecord;
+use crate::tune::run::{TuneError, Tuning};
 
 /// Arguments of `susp tune`.
 #[derive(Debug, Args)]
@@ -87,9 +87,7 @@ pub fn run(args: &TuneArgs) -> anyhow::Result<()> {
     };
     let (config, base_gains) = load_tune_config(args, overrides)?;
     let settings = config.tune.abc.clone();
-    settings
-        .validate()
-        .map_err(|e| InputError(format!("tune: {e}")))?;
+    Tuning::check(&config).map_err(|e| InputError(e.to_string()))?;
     let isa = args.lanes.isa()?;
     let _out_lock = prepare_out_dir(&args.common.out)?;
 
@@ -103,26 +101,17 @@ pub fn run(args: &TuneArgs) -> anyhow::Result<()> {
     let lanes = (isa != Isa::Scalar).then_some(isa);
     // A bad road is bad input (exit 2, as simulate and compare); a diverging passive reference
     // is a failed run.
-    let problem = DesignProblem::new(&config, &base_gains)
-        .map_err(|e| match e {
-            DesignError::Setup(crate::tune::cost::CostSetupError::Road(e)) => {
-                anyhow::Error::new(InputError(e.to_string()))
-            }
-            e => anyhow::Error::new(RunFailed(e.to_string())),
-        })?
-        .with_lanes(lanes);
+    let tuning = Tuning::new(&config, &base_gains, lanes).map_err(|e| {
+        if e.is_input() {
+            anyhow::Error::new(InputError(e.to_string()))
+        } else {
+            anyhow::Error::new(RunFailed(e.to_string()))
+        }
+    })?;
+    let problem = tuning.problem();
     if !config.tune.design.pareto.is_empty() {
-        return pareto::run(args, &config, &base_gains, &problem, &pool);
+        return pareto::run(args, &config, &base_gains, problem, &pool);
     }
-    let paper = Gains::paper();
-    let (passive_a, paper_a) = pool.install(|| {
-        rayon::join(
-            || problem.assess(ControllerKind::Passive, &base_gains),
-            || problem.assess(ControllerKind::Fstsmc, &paper),
-        )
-    });
-    let paper_cost = paper_a.cost;
-    let passive_cost = passive_a.cost;
 
     // SIGINT or SIGTERM ends the search after the current phase; the best so far is written.
     let stop = super::signals::stop_on_signal();
@@ -142,51 +131,36 @@ pub fn run(args: &TuneArgs) -> anyhow::Result<()> {
         isa.width(),
         if isa.width() == 1 { "" } else { "s" }
     );
-    let neighbour = config
-        .tune
-        .design
-        .modification_rate
-        .map_or(Neighbour::OneDimension, Neighbour::ModificationRate);
-    let started = std::time::Instant::now();
     let mut progress = Progress::new(settings.cycles, !args.common.json);
-    let result = pool
-        .install(|| {
-            abc::minimize_with(
-                &problem,
-                problem.space().bounds(),
-                &settings,
-                neighbour,
-                &stop,
-                &mut |record| progress.cycle(record),
-            )
-        })
-        .map_err(|e| InputError(format!("tune: {e}")))?;
+    let tuned = pool
+        .install(|| tuning.run(&stop, &mut |record| progress.cycle(record)))
+        .map_err(|e| match e {
+            TuneError::AllDiverged { evaluations } => anyhow::Error::new(RunFailed(format!(
+                "every one of the {evaluations} candidate gain sets diverged; nothing was written (check the bounds and the plant parameters)"
+            ))),
+            TuneError::Diverged { kind, .. } => anyhow::Error::new(RunFailed(
+                if kind == ControllerKind::Passive {
+                    "the passive run diverged"
+                } else {
+                    "the tuned gains diverged"
+                }
+                .into(),
+            )),
+            e if e.is_input() => anyhow::Error::new(InputError(e.to_string())),
+            e => anyhow::Error::new(RunFailed(e.to_string())),
+        })?;
     progress.finish();
-    let elapsed_s = started.elapsed().as_secs_f64();
-
-    if result.best_violation == f64::INFINITY {
-        return Err(RunFailed(format!(
-            "every one of the {} candidate gain sets diverged; nothing was written (check the bounds and the plant parameters)",
-            result.evaluations
-        ))
-        .into());
-    }
-    let best = problem.gains_of(&result.best_x);
-    let tuned_a = pool.install(|| problem.assess(ControllerKind::Fstsmc, &best));
-    let summary = summary::summarize(
-        &problem,
-        &[
-            ("passive", &passive_a),
-            ("paper", &paper_a),
-            ("tuned", &tuned_a),
-        ],
-    );
+    let elapsed_s = tuned.search_seconds;
+    let paper = Gains::paper();
+    let paper_cost = tuned.paper.cost;
+    let passive_cost = tuned.passive.cost;
+    let (best, result, summary) = (&tuned.best, &tuned.search, &tuned.summary);
     let out = &args.common.out;
     let mut written = Vec::new();
     let gains_path = out.join("gains.toml");
     written.push(atomic::write_bytes(
         &gains_path,
-        gains_toml(&best, &result, &config.tune.roads, settings.seed).as_bytes(),
+        gains_toml(best, result, &config.tune.roads, settings.seed).as_bytes(),
     )?);
     written.push(atomic::write_bytes(
         &out.join("history.csv"),
@@ -209,13 +183,12 @@ pub fn run(args: &TuneArgs) -> anyhow::Result<()> {
     )?);
 
     // The tuned controller next to the paper's gains and passive, on the first tuned road.
-    let road_kind = config.tune.roads[0];
-    let nominal = |a: &crate::tune::design::Assessment| a.nominal(0).copied();
-    let passive_metrics: Metrics =
-        nominal(&passive_a).ok_or_else(|| RunFailed("the passive run diverged".into()))?;
-    let paper_metrics = nominal(&paper_a);
-    let tuned_metrics: Metrics =
-        nominal(&tuned_a).ok_or_else(|| RunFailed("the tuned gains diverged".into()))?;
+    let road_kind = tuned.road;
+    let (passive_metrics, paper_metrics, tuned_metrics) = (
+        tuned.passive_metrics,
+        tuned.paper_metrics,
+        tuned.tuned_metrics,
+    );
     let feasible = result.is_feasible();
 
     if args.common.json {

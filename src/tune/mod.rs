@@ -1,13 +1,15 @@
 //! Tuning: a generic constrained Artificial Bee Colony ([`abc`]), a multi-objective one
 //! ([`moabc`]) with its [`hypervolume`], log/linear search spaces ([`space`]), the suspension
-//! cost they minimize ([`cost`]) and what `susp tune` is asked to do ([`settings`]).
+//! cost they minimize ([`cost`]), the design problem ([`design`]), what `susp tune` is asked to
+//! do ([`settings`]) and its single-objective flow as one call ([`run`], shared by the CLI and
+//! the Python package).
 
 pub mod abc;
 pub mod cost;
 pub mod design;
-pub mod gains;
 pub mod hypervolume;
 pub mod moabc;
+pub mod run;
 pub mod settings;
 pub mod space;
 pub mod summary;

@@ -4,7 +4,7 @@
 //!
 //! It calls the same library functions as the command line (the config reader with its
 //! edits, `sim::run` on a `Scenario`, `comparison::compare_runs`, `robust::robustness`,
-//! `tune::gains::GainSearch`), so that the same inputs give the same bits as the CLI; only the
+//! `tune::run::Tuning`), so that the same inputs give the same bits as the CLI; only the
 //! choice of roads and controllers from names is done here.
 
 use std::path::PathBuf;
@@ -12,6 +12,7 @@ use std::sync::atomic::AtomicBool;
 
 use toml::Table;
 
+use susp::batch::Isa;
 pub use susp::config::Config;
 /// One keyword argument written into the document before it is read, as the CLI writes its
 /// flags (`Edit::new("sim.dt", value, "dt=")`), so that it passes the same checks and its
@@ -28,7 +29,8 @@ use susp::robust::{self, RoadScenarios, UNCERTAIN_NAMES};
 use susp::sim::{Divergence, Observer, Sample};
 use susp::tune::abc::CycleRecord;
 use susp::tune::cost::CostSetupError;
-use susp::tune::gains::{GainSearch, TuneError};
+use susp::tune::design::DesignError;
+use susp::tune::run::{TuneError, Tuning};
 
 /// The columns of a run, in the order and with the names of the CLI's CSV.
 pub const COLUMNS: [&str; 13] = susp::io::csv_out::COLUMNS;
@@ -387,6 +389,10 @@ pub struct HistoryRow {
     pub best_cost: f64,
     /// Mean cost of the food sources (+inf when one diverged).
     pub mean_cost: f64,
+    /// Fraction of the food sources that meet every constraint.
+    pub feasible_fraction: f64,
+    /// Violation of the best so far (0 feasible).
+    pub best_violation: f64,
 }
 
 impl From<&CycleRecord> for HistoryRow {
@@ -396,8 +402,25 @@ impl From<&CycleRecord> for HistoryRow {
             evaluations: r.evaluations,
             best_cost: r.best_cost,
             mean_cost: r.mean_cost,
+            feasible_fraction: r.feasible_fraction,
+            best_violation: r.best_violation,
         }
     }
+}
+
+/// One constraint of `[tune.constraints]` on one road, for the tuned gains.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ConstraintRow {
+    /// Road name.
+    pub road: &'static str,
+    /// Metric key.
+    pub key: &'static str,
+    /// Its upper bound.
+    pub bound: f64,
+    /// The tuned gains' worst value over every plant (`None`: a run diverged).
+    pub worst: Option<f64>,
+    /// Whether the bound holds on every plant.
+    pub holds: bool,
 }
 
 /// The result of [`tune`], as `susp tune --json` reports it.
@@ -411,7 +434,7 @@ pub struct TuneOutcome {
     pub paper_cost: f64,
     /// Cost of the passive suspension.
     pub passive_cost: f64,
-    /// Cost evaluations.
+    /// Evaluations.
     pub evaluations: usize,
     /// Whether the search was stopped early (the best so far).
     pub interrupted: bool,
@@ -423,6 +446,20 @@ pub struct TuneOutcome {
     pub seed: u64,
     /// Worker threads used.
     pub threads: usize,
+    /// Plants each candidate ran on (1 nominal + the robust draws).
+    pub plants: usize,
+    /// Whether the best meets every constraint (true without constraints).
+    pub feasible: bool,
+    /// Its total normalized violation (0 when feasible).
+    pub best_violation: f64,
+    /// `[tune.objective]` (empty: the paper's cost).
+    pub objective: Vec<(&'static str, f64)>,
+    /// Every constraint on every road, for the tuned gains.
+    pub constraints: Vec<ConstraintRow>,
+    /// The CLI's summary table and sentences, as it prints them.
+    pub summary_text: String,
+    /// The summary's sentences alone.
+    pub notes: Vec<String>,
     /// On the first tuned road: the metrics of passive, the paper's gains (`None` if they
     /// diverge) and the tuned gains.
     pub metrics_road: &'static str,
@@ -434,36 +471,65 @@ pub struct TuneOutcome {
     pub tuned_metrics: Vec<(&'static str, f64)>,
 }
 
-/// Tunes the eight FSTSMC gains with the ABC settings of `config.tune` (its roads, weights,
-/// bounds, colony, cycles, limit and seed), the other gains from `base_gains`: the flow of
-/// `susp tune`. `stop` ends the search after the current phase (the best so far is returned).
+/// Tunes the eight FSTSMC gains as `susp tune` does (the same library call, `Tuning`): the
+/// roads, cost or `[tune.objective]`, `[tune.constraints]`, bounds, robust draws, modification
+/// rate, colony, cycles, limit and seed of `config.tune`, the other gains from `base_gains`,
+/// the candidates in the widest SIMD lanes of this CPU (the same bits as one at a time).
+/// `stop` ends the search after the current phase (the best so far is returned).
 pub fn tune(
     config: &Config,
     base_gains: &Gains,
     threads: usize,
     stop: &AtomicBool,
 ) -> Result<TuneOutcome, Failure> {
-    let search = GainSearch::new(config, base_gains).map_err(|e| tune_failure(config, e))?;
-    let seed = search.settings().seed;
+    let isa = Isa::detect();
+    let lanes = (isa != Isa::Scalar).then_some(isa);
+    let tuning = Tuning::new(config, base_gains, lanes).map_err(|e| tune_failure(config, e))?;
+    let seed = tuning.settings().seed;
     on_pool(threads, || {
         let threads = rayon::current_num_threads();
-        let t = search
-            .run(config, stop, &mut |_| {})
+        let t = tuning
+            .run(stop, &mut |_| {})
             .map_err(|e| tune_failure(config, e))?;
+        let problem = tuning.problem();
+        let mut constraints = Vec::new();
+        for (r, road) in problem.roads().iter().enumerate() {
+            for &(info, bound) in problem.constraints() {
+                let worst = t.tuned.worst(r, info);
+                constraints.push(ConstraintRow {
+                    road: road.kind.name(),
+                    key: info.key,
+                    bound,
+                    worst,
+                    holds: worst.is_some_and(|w| w <= bound),
+                });
+            }
+        }
         Ok(TuneOutcome {
             best: t.best,
             best_cost: t.search.best_cost,
-            paper_cost: t.paper_cost,
-            passive_cost: t.passive_cost,
+            paper_cost: t.paper.cost,
+            passive_cost: t.passive.cost,
             evaluations: t.search.evaluations,
             interrupted: t.search.interrupted,
             history: t.search.history.iter().map(HistoryRow::from).collect(),
             roads: config.tune.roads.iter().map(|r| r.name()).collect(),
             seed,
             threads,
+            plants: problem.plants().len(),
+            feasible: t.is_feasible(),
+            best_violation: t.search.best_violation,
+            objective: problem
+                .objective()
+                .iter()
+                .map(|(i, w)| (i.key, *w))
+                .collect(),
+            constraints,
+            summary_text: t.summary.text(),
+            notes: t.summary.notes.clone(),
             metrics_road: t.road.name(),
             passive_metrics: entries(&t.passive_metrics),
-            paper_metrics: t.paper_metrics.as_ref().ok().map(entries),
+            paper_metrics: t.paper_metrics.as_ref().map(entries),
             tuned_metrics: entries(&t.tuned_metrics),
         })
     })?
@@ -472,10 +538,12 @@ pub fn tune(
 /// A tune that could not run, sorted the way the CLI sorts it into exit codes.
 fn tune_failure(config: &Config, e: TuneError) -> Failure {
     match e {
-        TuneError::Setup(CostSetupError::Passive { road, divergence }) => Failure::Diverged {
-            context: format!("the passive reference on the {road} road"),
-            divergence: DivergenceInfo::from(&divergence),
-        },
+        TuneError::Design(DesignError::Setup(CostSetupError::Passive { road, divergence })) => {
+            Failure::Diverged {
+                context: format!("the passive reference on the {road} road"),
+                divergence: DivergenceInfo::from(&divergence),
+            }
+        }
         TuneError::Diverged { kind, divergence } => Failure::Diverged {
             context: format!("{kind} on the {} road", config.tune.roads[0]),
             divergence: DivergenceInfo::from(&divergence),

@@ -361,6 +361,14 @@ fn tune<'py>(
         "mean_cost",
         PyArray1::from_vec(py, column(&|h| h.mean_cost)),
     )?;
+    history.set_item(
+        "feasible_fraction",
+        PyArray1::from_vec(py, column(&|h| h.feasible_fraction)),
+    )?;
+    history.set_item(
+        "best_violation",
+        PyArray1::from_vec(py, column(&|h| h.best_violation)),
+    )?;
     out.set_item("history", history)?;
     let summary = PyDict::new(py);
     summary.set_item("roads", t.roads.clone())?;
@@ -374,6 +382,27 @@ fn tune<'py>(
         t.paper_cost.is_finite().then_some(t.paper_cost),
     )?;
     summary.set_item("passive_cost", t.passive_cost)?;
+    summary.set_item("plants", t.plants)?;
+    summary.set_item("feasible", t.feasible)?;
+    summary.set_item("best_violation", t.best_violation)?;
+    let objective = PyDict::new(py);
+    for (key, weight) in &t.objective {
+        objective.set_item(key, weight)?;
+    }
+    summary.set_item("objective", objective)?;
+    let constraints = PyList::empty(py);
+    for c in &t.constraints {
+        let row = PyDict::new(py);
+        row.set_item("road", c.road)?;
+        row.set_item("key", c.key)?;
+        row.set_item("bound", c.bound)?;
+        row.set_item("worst", c.worst)?;
+        row.set_item("holds", c.holds)?;
+        constraints.append(row)?;
+    }
+    summary.set_item("constraints", constraints)?;
+    summary.set_item("notes", t.notes.clone())?;
+    summary.set_item("text", t.summary_text.clone())?;
     let metrics = PyDict::new(py);
     metrics.set_item("road", t.metrics_road)?;
     metrics.set_item("passive", metrics_dict(py, &t.passive_metrics)?)?;

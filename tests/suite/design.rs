@@ -606,3 +606,87 @@ fn the_pareto_figure_draws_the_h2_limit_only_for_acceleration_against_tyre_load_
     assert!(pareto_limit("weighted_rms_accel_m_s2,rms_tire_load_ratio", "random").is_null());
     assert!(pareto_limit("rms_body_accel_m_s2,rms_tire_load_ratio", "bump").is_null());
 }
+
+/// The design problem of [`SMALL`] without its front: one objective, robust, constrained.
+fn small_single() -> String {
+    SMALL.replace("AGG", "worst").replace(
+        "[tune.pareto]\nobjectives = [\"weighted_rms_accel_m_s2\", \"rms_tire_load_ratio\"]\n",
+        "",
+    )
+}
+
+#[test]
+fn the_library_tune_writes_what_the_cli_writes() {
+    use susp::tune::run::Tuning;
+    let text = small_single();
+    let dir = tempfile::tempdir().unwrap();
+    let cfg_path = dir.path().join("design.toml");
+    std::fs::write(&cfg_path, &text).unwrap();
+    let out = dir.path().join("out");
+    let run = susp()
+        .args([
+            "tune", "--cycles", "2", "--colony", "10", "--json", "--config",
+        ])
+        .arg(&cfg_path)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    // feasible or not (exit 0 or 1), the files are written
+    assert!(
+        matches!(run.status.code(), Some(0 | 1)),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let json: serde_json::Value = serde_json::from_slice(&run.stdout).unwrap();
+
+    let mut config = config::from_str(&text).unwrap();
+    config.tune.abc.cycles = 2;
+    config.tune.abc.colony_size = 10;
+    // scalar here, lanes in the CLI: the same bits
+    let tuning = Tuning::new(&config, &config.gains, None).unwrap();
+    let tuned = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap()
+        .install(|| tuning.run(&AtomicBool::new(false), &mut |_| {}))
+        .unwrap();
+    let seed = config.tune.abc.seed;
+    use susp::io::report::tune::{gains_toml, history_csv};
+    assert_eq!(
+        std::fs::read_to_string(out.join("gains.toml")).unwrap(),
+        gains_toml(&tuned.best, &tuned.search, &config.tune.roads, seed)
+    );
+    assert_eq!(
+        std::fs::read_to_string(out.join("history.csv")).unwrap(),
+        history_csv(&tuned.search.history)
+    );
+    assert_eq!(json["best_cost"], serde_json::json!(tuned.search.best_cost));
+    assert_eq!(json["passive_cost"], serde_json::json!(tuned.passive.cost));
+    assert_eq!(json["feasible"], serde_json::json!(tuned.is_feasible()));
+    assert_eq!(json["plants"], serde_json::json!(3));
+    assert_eq!(
+        json["summary"],
+        serde_json::to_value(&tuned.summary).unwrap()
+    );
+    assert_eq!(
+        json["metrics"]["tuned"],
+        serde_json::to_value(tuned.tuned_metrics).unwrap()
+    );
+    // The design keys were used: not the paper's cost of the same gains.
+    let paper_cost = SuspensionCost::new(&config, &config.gains)
+        .unwrap()
+        .of_gains(&tuned.best);
+    assert_ne!(paper_cost, tuned.search.best_cost);
+}
+
+#[test]
+fn the_library_tune_refuses_a_front() {
+    let config = small("mean");
+    let tuning = susp::tune::run::Tuning::new(&config, &config.gains, None).unwrap();
+    let e = tuning
+        .run(&AtomicBool::new(false), &mut |_| {})
+        .unwrap_err();
+    assert!(e.is_input(), "{e}");
+    assert!(e.to_string().contains("susp tune --pareto"), "{e}");
+}

@@ -277,10 +277,16 @@ class TuneResult:
     Attributes:
         gains: the eight tuned FSTSMC gains by name (pass them to ``simulate(gains=...)``).
         history: per ABC cycle (cycle 0 the initial population) numpy arrays ``cycle``,
-            ``evaluations``, ``best_cost`` and ``mean_cost``.
+            ``evaluations``, ``best_cost``, ``mean_cost``, ``feasible_fraction`` and
+            ``best_violation``.
         summary: as ``susp tune --json``: roads, seed, threads, interrupted, evaluations,
-            best_cost, paper_cost (``None`` if the paper's gains diverge), passive_cost and
-            the metrics of passive, paper and tuned gains on the first tuned road.
+            best_cost, paper_cost (``None`` if the paper's gains diverge), passive_cost,
+            plants (1 nominal + the robust draws), feasible and best_violation (every
+            constraint met: ``True`` and 0), objective (``[tune.objective]`` as key: weight,
+            empty for the paper's cost), constraints (per road and constrained metric: road,
+            key, bound, the tuned gains' worst value over the plants, holds), notes and text
+            (the CLI's summary table and sentences), and the metrics of passive, paper and
+            tuned gains on the first tuned road.
     """
 
     gains: dict[str, float]
@@ -298,7 +304,11 @@ def tune(
     threads: int | None = None,
     **overrides: Any,
 ) -> TuneResult:
-    """Tunes the eight FSTSMC gains with the Artificial Bee Colony: ``susp tune``.
+    """Tunes the eight FSTSMC gains with the Artificial Bee Colony: ``susp tune``, the same
+    library call and bits. The config's design keys apply as on the command line
+    (``[tune.objective]``, ``[tune.constraints]``, log-scaled ``[tune.bounds]``,
+    ``tune.robust``, ``tune.modification_rate``); a ``[tune.pareto]`` front is CLI-only
+    (``susp tune --pareto``) and raises ``ConfigError``.
 
     Args:
         roads: the road(s) the cost sums over (default the config's ``tune.roads``, else its

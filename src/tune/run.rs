@@ -1,0 +1,253 @@
+//! The single-objective tune of `susp tune` as one library call, so that the command line and
+//! the Python package run the same flow on the same [`DesignProblem`] (the paper's cost, or
+//! `[tune.objective]`, `[tune.constraints]`, log-scaled bounds and robust draws): check the ABC
+//! settings, set the problem up (its passive references), assess passive and the paper's gains,
+//! search with [`abc::minimize_with`] (the neighbour of `tune.modification_rate`), assess the
+//! tuned gains and [`summary::summarize`] the three.
+//!
+//! [`Tuning::check`] and [`Tuning::new`] do the checks and the set-up, [`Tuning::run`] the
+//! work, so a caller can report bad input before it starts (the CLI checks its output folder
+//! between them). A Pareto front (`[tune.pareto]`) is not run here: see `susp tune --pareto`.
+
+use std::sync::atomic::AtomicBool;
+
+use super::abc::{self, AbcError, AbcResult, AbcSettings, CycleRecord, Neighbour};
+use super::cost::CostSetupError;
+use super::design::{Assessment, DesignError, DesignProblem};
+use super::summary::{self, Summary};
+use crate::batch::Isa;
+use crate::config::Config;
+use crate::control::{ControllerKind, Gains};
+use crate::road::RoadKind;
+use crate::sim::{Divergence, Metrics};
+
+/// Why a tune could not start or gave no gains.
+#[derive(Debug, thiserror::Error)]
+pub enum TuneError {
+    /// The colony, cycles or limit of `tune` (or the modification rate) are not usable.
+    #[error("tune: {0}")]
+    Settings(AbcError),
+    /// The problem could not be set up (a road, the passive reference, the bounds, the spread).
+    #[error(transparent)]
+    Design(#[from] DesignError),
+    /// `[tune.pareto]` asks for a front, which this single-objective flow does not run.
+    #[error(
+        "tune.pareto: a Pareto front is tuned by `susp tune --pareto` on the command line, not by this single-objective tune (remove [tune.pareto])"
+    )]
+    Pareto,
+    /// Every candidate diverged: there are no gains to report.
+    #[error(
+        "every one of the {evaluations} candidate gain sets diverged (check the bounds and the plant parameters)"
+    )]
+    AllDiverged {
+        /// Evaluations made.
+        evaluations: usize,
+    },
+    /// A nominal run of the final assessment diverged (passive or the tuned gains; the search
+    /// ran both, so this means the assessment and the search disagree).
+    #[error("{kind}: {divergence}")]
+    Diverged {
+        /// The controller.
+        kind: ControllerKind,
+        /// Where it diverged.
+        divergence: Divergence,
+    },
+}
+
+impl TuneError {
+    /// Whether the input was at fault (the CLI's exit code 2), rather than a run.
+    pub fn is_input(&self) -> bool {
+        matches!(
+            self,
+            Self::Settings(_)
+                | Self::Pareto
+                | Self::Design(DesignError::Setup(CostSetupError::Road(_)))
+        )
+    }
+}
+
+/// A checked tune of `config.tune`, its problem set up, ready to run.
+#[derive(Debug, Clone)]
+pub struct Tuning {
+    problem: DesignProblem,
+    settings: AbcSettings,
+    neighbour: Neighbour,
+    base_gains: Gains,
+}
+
+/// The outcome of [`Tuning::run`]: everything `susp tune` writes and prints.
+#[derive(Debug, Clone)]
+pub struct Tuned {
+    /// The tuned gains: the eight tuned ones from the search, the others the base gains'.
+    pub best: Gains,
+    /// The search (best cost and violation, history, evaluations, whether interrupted).
+    pub search: AbcResult,
+    /// Passive with the base gains, assessed on every road and plant.
+    pub passive: Assessment,
+    /// FSTSMC with the paper's gains (its cost `+inf` if they diverge).
+    pub paper: Assessment,
+    /// FSTSMC with the tuned gains.
+    pub tuned: Assessment,
+    /// The summary of passive, paper and tuned.
+    pub summary: Summary,
+    /// Wall time of the search alone, seconds.
+    pub search_seconds: f64,
+    /// The road the metrics below are measured on: the first tuned road.
+    pub road: RoadKind,
+    /// Passive's nominal metrics on [`Self::road`].
+    pub passive_metrics: Metrics,
+    /// The paper's gains' nominal metrics on [`Self::road`] (`None`: diverged).
+    pub paper_metrics: Option<Metrics>,
+    /// The tuned gains' nominal metrics on [`Self::road`].
+    pub tuned_metrics: Metrics,
+}
+
+impl Tuned {
+    /// Whether the tuned gains meet every constraint (always, without constraints).
+    pub fn is_feasible(&self) -> bool {
+        self.search.is_feasible()
+    }
+}
+
+impl Tuning {
+    /// The cheap checks of `config.tune` (colony, cycles, limit), before any run.
+    pub fn check(config: &Config) -> Result<(), TuneError> {
+        config.tune.abc.validate().map_err(TuneError::Settings)
+    }
+
+    /// Checks `config.tune` and sets its problem up (runs the passive references); the gains
+    /// not tuned come from `base_gains`. `lanes`: the instruction set the candidates run on
+    /// (`None` one scalar run at a time; the same bits either way).
+    pub fn new(config: &Config, base_gains: &Gains, lanes: Option<Isa>) -> Result<Self, TuneError> {
+        Self::check(config)?;
+        let problem = DesignProblem::new(config, base_gains)?.with_lanes(lanes);
+        let neighbour = config
+            .tune
+            .design
+            .modification_rate
+            .map_or(Neighbour::OneDimension, Neighbour::ModificationRate);
+        Ok(Self {
+            problem,
+            settings: config.tune.abc.clone(),
+            neighbour,
+            base_gains: *base_gains,
+        })
+    }
+
+    /// The problem (a Pareto caller runs its own search on it).
+    pub fn problem(&self) -> &DesignProblem {
+        &self.problem
+    }
+
+    /// The ABC settings the search runs with.
+    pub fn settings(&self) -> &AbcSettings {
+        &self.settings
+    }
+
+    /// Runs the tune on the current rayon pool (the same bits on any number of threads).
+    /// `stop` ends the search after the current phase with the best so far
+    /// (`search.interrupted`); `on_cycle` sees every history record as it completes.
+    pub fn run(
+        &self,
+        stop: &AtomicBool,
+        on_cycle: &mut dyn FnMut(&CycleRecord),
+    ) -> Result<Tuned, TuneError> {
+        let problem = &self.problem;
+        if !problem.pareto_objectives().is_empty() {
+            return Err(TuneError::Pareto);
+        }
+        let paper_gains = Gains::paper();
+        let (passive, paper) = rayon::join(
+            || problem.assess(ControllerKind::Passive, &self.base_gains),
+            || problem.assess(ControllerKind::Fstsmc, &paper_gains),
+        );
+        let started = std::time::Instant::now();
+        let search = abc::minimize_with(
+            problem,
+            problem.space().bounds(),
+            &self.settings,
+            self.neighbour,
+            stop,
+            on_cycle,
+        )
+        .map_err(TuneError::Settings)?;
+        let search_seconds = started.elapsed().as_secs_f64();
+        if search.best_violation == f64::INFINITY {
+            return Err(TuneError::AllDiverged {
+                evaluations: search.evaluations,
+            });
+        }
+        let best = problem.gains_of(&search.best_x);
+        let tuned = problem.assess(ControllerKind::Fstsmc, &best);
+        let summary = summary::summarize(
+            problem,
+            &[("passive", &passive), ("paper", &paper), ("tuned", &tuned)],
+        );
+        let nominal = |a: &Assessment, kind| match &a.runs[0][0] {
+            Ok(m) => Ok(*m),
+            Err(divergence) => Err(TuneError::Diverged {
+                kind,
+                divergence: divergence.clone(),
+            }),
+        };
+        Ok(Tuned {
+            road: problem.roads()[0].kind,
+            passive_metrics: nominal(&passive, ControllerKind::Passive)?,
+            paper_metrics: paper.nominal(0).copied(),
+            tuned_metrics: nominal(&tuned, ControllerKind::Fstsmc)?,
+            best,
+            search,
+            passive,
+            paper,
+            tuned,
+            summary,
+            search_seconds,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn short_tune() -> Config {
+        let mut config = crate::testing::paper_config();
+        config.timing.duration_s = 0.4;
+        config.duration_given = true;
+        config.tune.abc.colony_size = 6;
+        config.tune.abc.cycles = 2;
+        config
+    }
+
+    #[test]
+    fn the_tuned_gains_cost_what_the_search_found_and_score_as_plain_runs() {
+        let config = short_tune();
+        let tuning = Tuning::new(&config, &config.gains, None).unwrap();
+        let tuned = tuning.run(&AtomicBool::new(false), &mut |_| {}).unwrap();
+        // The reported best is the cost of the gains handed back, recomputed independently.
+        let cost = crate::tune::cost::SuspensionCost::new(&config, &config.gains).unwrap();
+        assert_eq!(tuned.search.best_cost, cost.of_gains(&tuned.best));
+        assert_eq!(tuned.paper.cost, cost.of_gains(&Gains::paper()));
+        assert_eq!(tuned.search.history.len(), 3);
+        assert_eq!(tuned.road, config.tune.roads[0]);
+        // The nominal metrics are the plain runs of those gains on that road.
+        let scenario = config.scenario(tuned.road, ControllerKind::Fstsmc).unwrap();
+        let direct = crate::sim::run(
+            &scenario,
+            &mut config.controller(ControllerKind::Fstsmc, &tuned.best),
+            &mut crate::sim::Nothing,
+        )
+        .unwrap();
+        let bits = |m: &Metrics| m.values().map(|(_, v)| v.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(&direct), bits(&tuned.tuned_metrics));
+    }
+
+    #[test]
+    fn a_colony_too_small_is_input_named_by_its_section() {
+        let mut config = short_tune();
+        config.tune.abc.colony_size = 2;
+        let e = Tuning::new(&config, &config.gains, None).unwrap_err();
+        assert!(e.is_input(), "{e}");
+        assert!(e.to_string().starts_with("tune: "), "{e}");
+    }
+}
