@@ -615,30 +615,46 @@ fn small_single() -> String {
     )
 }
 
+/// The number after `"key": ` at the start of a line indented by `indent` in `text`, parsed
+/// exactly (serde_json's default parser may be an ulp off).
+fn json_number(text: &str, indent: usize, key: &str) -> f64 {
+    let needle = format!("\n{}\"{key}\": ", " ".repeat(indent));
+    let start = text
+        .find(&needle)
+        .unwrap_or_else(|| panic!("{key} in {text}"))
+        + needle.len();
+    let end = start + text[start..].find([',', '\n']).unwrap();
+    text[start..end].parse().unwrap()
+}
+
 #[test]
 fn the_library_tune_writes_what_the_cli_writes() {
+    use susp::io::report::metrics_table;
+    use susp::io::report::tune::{gains_toml, history_csv};
     use susp::tune::run::Tuning;
     let text = small_single();
     let dir = tempfile::tempdir().unwrap();
     let cfg_path = dir.path().join("design.toml");
     std::fs::write(&cfg_path, &text).unwrap();
-    let out = dir.path().join("out");
-    let run = susp()
-        .args([
-            "tune", "--cycles", "2", "--colony", "10", "--json", "--config",
-        ])
-        .arg(&cfg_path)
-        .arg("--out")
-        .arg(&out)
-        .output()
-        .unwrap();
-    // feasible or not (exit 0 or 1), the files are written
-    assert!(
-        matches!(run.status.code(), Some(0 | 1)),
-        "{}",
-        String::from_utf8_lossy(&run.stderr)
-    );
-    let json: serde_json::Value = serde_json::from_slice(&run.stdout).unwrap();
+    let cli = |out: &str, json: bool| {
+        let mut cmd = susp();
+        cmd.args(["tune", "--cycles", "2", "--colony", "10", "--config"])
+            .arg(&cfg_path)
+            .arg("--out")
+            .arg(dir.path().join(out));
+        if json {
+            cmd.arg("--json");
+        }
+        let run = cmd.output().unwrap();
+        // feasible or not (exit 0 or 1), the files are written
+        assert!(
+            matches!(run.status.code(), Some(0 | 1)),
+            "{}",
+            String::from_utf8_lossy(&run.stderr)
+        );
+        String::from_utf8(run.stdout).unwrap()
+    };
+    let (plain, json) = (cli("text", false), cli("json", true));
 
     let mut config = config::from_str(&text).unwrap();
     config.tune.abc.cycles = 2;
@@ -652,7 +668,7 @@ fn the_library_tune_writes_what_the_cli_writes() {
         .install(|| tuning.run(&AtomicBool::new(false), &mut |_| {}))
         .unwrap();
     let seed = config.tune.abc.seed;
-    use susp::io::report::tune::{gains_toml, history_csv};
+    let out = dir.path().join("text");
     assert_eq!(
         std::fs::read_to_string(out.join("gains.toml")).unwrap(),
         gains_toml(&tuned.best, &tuned.search, &config.tune.roads, seed)
@@ -661,18 +677,35 @@ fn the_library_tune_writes_what_the_cli_writes() {
         std::fs::read_to_string(out.join("history.csv")).unwrap(),
         history_csv(&tuned.search.history)
     );
-    assert_eq!(json["best_cost"], serde_json::json!(tuned.search.best_cost));
-    assert_eq!(json["passive_cost"], serde_json::json!(tuned.passive.cost));
-    assert_eq!(json["feasible"], serde_json::json!(tuned.is_feasible()));
-    assert_eq!(json["plants"], serde_json::json!(3));
-    assert_eq!(
-        json["summary"],
-        serde_json::to_value(&tuned.summary).unwrap()
-    );
-    assert_eq!(
-        json["metrics"]["tuned"],
-        serde_json::to_value(tuned.tuned_metrics).unwrap()
-    );
+    assert!(plain.contains(&tuned.summary.text()), "{plain}");
+    let mut table = vec![("passive", &tuned.passive_metrics)];
+    if let Some(m) = &tuned.paper_metrics {
+        table.push(("paper", m));
+    }
+    table.push(("tuned", &tuned.tuned_metrics));
+    assert!(plain.contains(&metrics_table(&table)), "{plain}");
+
+    let bits = |v: f64| v.to_bits();
+    for (key, want) in [
+        ("best_cost", tuned.search.best_cost),
+        ("best_violation", tuned.search.best_violation),
+        ("passive_cost", tuned.passive.cost),
+        ("paper_cost", tuned.paper.cost),
+    ] {
+        assert_eq!(bits(json_number(&json, 2, key)), bits(want), "{key}");
+    }
+    let doc: serde_json::Value = serde_json::from_str(&json).unwrap();
+    assert_eq!(doc["feasible"], serde_json::json!(tuned.is_feasible()));
+    assert_eq!(doc["plants"], serde_json::json!(3));
+    let tuned_block = &json[json.find("\n    \"tuned\": {").unwrap()..];
+    for (info, v) in tuned.tuned_metrics.values() {
+        assert_eq!(
+            bits(json_number(tuned_block, 6, info.key)),
+            bits(v),
+            "{}",
+            info.key
+        );
+    }
     // The design keys were used: not the paper's cost of the same gains.
     let paper_cost = SuspensionCost::new(&config, &config.gains)
         .unwrap()

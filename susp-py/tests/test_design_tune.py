@@ -1,0 +1,92 @@
+"""`susp.tune` with the design keys of a config (`[tune.objective]`, `[tune.constraints]`):
+the same library call and bits as `susp tune`, not the paper's cost."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+import susp
+
+BASE = """
+[sim]
+duration = 0.6
+[tune]
+colony = 10
+seed = 3
+"""
+
+DESIGN = (
+    BASE
+    + """
+[tune.objective]
+weighted_rms_accel_m_s2 = 1.0
+[tune.constraints]
+peak_susp_defl_m = 0.08
+"""
+)
+
+
+def gains_file(path):
+    """The `key = value` lines of a gains.toml (no tomllib before Python 3.11)."""
+    out = {}
+    for line in path.read_text().splitlines():
+        if "=" in line and not line.lstrip().startswith("#"):
+            key, value = (part.strip() for part in line.split("=", 1))
+            out[key] = float(value)
+    return out
+
+
+def test_design_keys_are_the_clis_search_and_not_the_papers_cost(cli, tmp_path):
+    config = tmp_path / "design.toml"
+    config.write_text(DESIGN)
+    done = cli.run("tune", "--config", str(config), "--cycles", "2", "--json")
+    # 0 feasible, 1 infeasible: the gains are written either way
+    assert done.returncode in (0, 1), done.stderr
+    doc = json.loads(done.stdout)
+    result = susp.tune(config=config, cycles=2)
+
+    written = gains_file(cli.out / "gains.toml")
+    assert {k: written[k] for k in susp.TUNED_GAINS} == result.gains == doc["best_gains"]
+    s = result.summary
+    for key in (
+        "best_cost",
+        "paper_cost",
+        "passive_cost",
+        "evaluations",
+        "feasible",
+        "best_violation",
+        "plants",
+    ):
+        assert s[key] == doc[key], key
+    for name in ("passive", "paper", "tuned"):
+        assert s["metrics"][name] == doc["metrics"][name], name
+    assert list(result.history["best_cost"]) == [h["best_cost"] for h in doc["history"]]
+    assert list(result.history["feasible_fraction"]) == [
+        h["feasible_fraction"] for h in doc["history"]
+    ]
+
+    # the objective and the constraint are reported
+    assert s["objective"] == {"weighted_rms_accel_m_s2": 1.0}
+    (row,) = s["constraints"]
+    assert (row["road"], row["key"], row["bound"]) == ("bump", "peak_susp_defl_m", 0.08)
+    assert row["worst"] == doc["summary"]["roads"][0]["rows"][
+        [r["key"] for r in doc["summary"]["roads"][0]["rows"]].index("peak_susp_defl_m")
+    ]["cells"][-1]["worst"]
+    assert row["holds"] == (row["worst"] <= 0.08) == s["feasible"]
+    assert "peak_susp_defl_m" in s["text"] and "weighted_rms_accel_m_s2" in s["text"]
+
+    # the paper's cost on the same search finds other gains at another cost
+    paper = susp.tune(config=BASE, cycles=2)
+    assert paper.summary["objective"] == {} and paper.summary["constraints"] == []
+    assert paper.gains != result.gains
+    assert paper.summary["best_cost"] != s["best_cost"]
+    assert paper.summary["passive_cost"] == 3.0  # w1 + w2 + w3, each term J/J = 1
+    assert s["passive_cost"] == 1.0  # a_w / a_w(passive)
+
+
+def test_a_front_is_refused_naming_the_cli():
+    config = DESIGN + '[tune.pareto]\nobjectives = ["weighted_rms_accel_m_s2", "rms_tire_load_ratio"]\n'
+    with pytest.raises(susp.ConfigError, match=r"tune\.pareto.*susp tune --pareto"):
+        susp.tune(config=config, cycles=1)
