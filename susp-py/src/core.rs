@@ -492,19 +492,26 @@ pub fn tune(
             .run(stop, &mut |_| {})
             .map_err(|e| tune_failure(config, e))?;
         let problem = tuning.problem();
-        let mut constraints = Vec::new();
-        for (r, road) in problem.roads().iter().enumerate() {
-            for &(info, bound) in problem.constraints() {
-                let worst = t.tuned.worst(r, info);
-                constraints.push(ConstraintRow {
-                    road: road.kind.name(),
-                    key: info.key,
-                    bound,
-                    worst,
-                    holds: worst.is_some_and(|w| w <= bound),
-                });
-            }
-        }
+        // the summary's constrained rows (in metrics-table order), the tuned gains' column
+        // (the last)
+        let constraints: Vec<ConstraintRow> = t
+            .summary
+            .roads
+            .iter()
+            .flat_map(|road| {
+                road.rows.iter().filter_map(move |row| {
+                    let bound = row.bound?;
+                    let tuned = row.cells.last()?;
+                    Some(ConstraintRow {
+                        road: road.road,
+                        key: row.key,
+                        bound,
+                        worst: tuned.worst,
+                        holds: tuned.holds == Some(true),
+                    })
+                })
+            })
+            .collect();
         Ok(TuneOutcome {
             best: t.best,
             best_cost: t.search.best_cost,

@@ -353,22 +353,16 @@ fn tune<'py>(
         "evaluations",
         PyArray1::from_vec(py, t.history.iter().map(|h| h.evaluations as i64).collect()),
     )?;
-    history.set_item(
-        "best_cost",
-        PyArray1::from_vec(py, column(&|h| h.best_cost)),
-    )?;
-    history.set_item(
-        "mean_cost",
-        PyArray1::from_vec(py, column(&|h| h.mean_cost)),
-    )?;
-    history.set_item(
-        "feasible_fraction",
-        PyArray1::from_vec(py, column(&|h| h.feasible_fraction)),
-    )?;
-    history.set_item(
-        "best_violation",
-        PyArray1::from_vec(py, column(&|h| h.best_violation)),
-    )?;
+    type Column = fn(&core::HistoryRow) -> f64;
+    let columns: [(&str, Column); 4] = [
+        ("best_cost", |h| h.best_cost),
+        ("mean_cost", |h| h.mean_cost),
+        ("feasible_fraction", |h| h.feasible_fraction),
+        ("best_violation", |h| h.best_violation),
+    ];
+    for (name, f) in columns {
+        history.set_item(name, PyArray1::from_vec(py, column(&f)))?;
+    }
     out.set_item("history", history)?;
     let summary = PyDict::new(py);
     summary.set_item("roads", t.roads.clone())?;
