@@ -590,7 +590,7 @@ mod tests {
     /// The least RMS acceleration under passive's RMS tyre load and deflection, and under 1.5x
     /// passive's tyre load. Checked against a brute-force grid of LQR designs (no feasible grid
     /// point may beat the bisection, and the best feasible one comes within the grid's
-    /// resolution) and against the figures of issue 18, measured outside the project ("about
+    /// resolution) and against figures measured independently of the project ("about
     /// 13 %" and "about 38 %" less than passive).
     #[test]
     fn least_rms_accel_beats_every_feasible_grid_design() {

@@ -1,4 +1,4 @@
-//! Force loops built on the actuator's own model (issue 24): the valve command that makes the
+//! Force loops built on the actuator's own model: the valve command that makes the
 //! hydraulic actuator deliver the outer law's desired force Fd, in place of the paper's PID on
 //! the force error ([`super::ForcePid`], kind `"pid"`).
 //!
@@ -37,7 +37,7 @@
 //! The last line is eq. (4) solved exactly for the held command: over one sample
 //! `xv(Ts) = Kc u + (xv - Kc u) a`, so `u` puts the spool at `xv*` at the next sample.
 //! `h = horizon * Ts`: at Ts = 1 ms the velocity moves within the hold interval, and s2 turns
-//! 0.2 m/s left uncompensated over one sample into about 1 kN (issue 24). `a_rel` is the
+//! 0.2 m/s left uncompensated over one sample into about 1 kN. `a_rel` is the
 //! relative acceleration of the nominal model, `(Fa - Ks (xs - xu) - Cs (vs - vu)) m_inv` with
 //! `m_inv = 1/Ms + 1/Mu`, plus the tyre term `Kt (xu - xr)/Mu`, which needs the road and is
 //! taken instead from the last sample: the measured change of `vs - vu` over it less the model's
@@ -919,7 +919,7 @@ mod tests {
         }
     }
 
-    /// Issue 24: with a very fast spool (tau = 1e-4 s) the flow loop delivers LQR's force on the
+    /// With a very fast spool (tau = 1e-4 s) the flow loop delivers LQR's force on the
     /// bump at Ts = dt = 1e-5 s: gain >= 0.99, RMS error <= 2 %.
 
     #[test]

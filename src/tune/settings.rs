@@ -127,7 +127,7 @@ impl Default for RobustSettings {
     }
 }
 
-/// The design-tool settings of `susp tune` (issue 13/14): what is minimized and under which
+/// The design-tool settings of `susp tune`: what is minimized and under which
 /// constraints. Empty lists mean the paper's cost, unconstrained.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct DesignSettings {

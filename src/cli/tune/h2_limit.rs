@@ -1,4 +1,4 @@
-//! The H2 limit front as a reference curve of `pareto.png` (issue 18): when the tuned front is
+//! The H2 limit front as a reference curve of `pareto.png`: when the tuned front is
 //! comparable with [`crate::analysis::limit`], the least RMS body acceleration any controller
 //! can reach on the linear quarter car with an ideal actuator, drawn dashed against the front.
 //!
@@ -159,7 +159,7 @@ mod tests {
         for w in curve.windows(2) {
             assert!(w[1].body_accel_m_s2 <= w[0].body_accel_m_s2 * (1.0 + 1e-9));
         }
-        // at passive's own tyre load the limit beats passive (about 13 %, issue 18)
+        // at passive's own tyre load the limit beats passive (about 13 %, as measured independently of the project)
         let at_passive = problem
             .least_rms_accel(&problem.passive_bounds().unwrap())
             .unwrap();
