@@ -12,6 +12,7 @@ mod force_loops;
 mod limit;
 mod optimizers;
 mod plant;
+mod profiles;
 mod readme;
 mod reliability;
 mod response;
