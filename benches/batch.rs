@@ -25,7 +25,7 @@ use susp::batch::{Isa, LaneSpec, run_batch_on, run_cost_terms_on};
 use susp::control::{ControllerKind, Gains};
 use susp::road::RoadKind;
 use susp::robust::{self, RoadScenarios};
-use susp::sim::simulate;
+use susp::scenario::simulate;
 use susp::tune::abc;
 use susp::tune::cost::CostTerms;
 
@@ -127,7 +127,7 @@ fn compare_uncertainty(c: &mut Criterion) {
     let config = susp::testing::paper_config();
     let scenarios: Vec<RoadScenarios> = RoadKind::ALL
         .iter()
-        .map(|&r| RoadScenarios::new(&config, r).expect("the built-in roads"))
+        .map(|&r| config.road_scenarios(r).expect("the built-in roads"))
         .collect();
     let controllers: Vec<(ControllerKind, Gains)> = ControllerKind::ALL
         .iter()
@@ -147,7 +147,7 @@ fn compare_uncertainty(c: &mut Criterion) {
         b.iter(|| {
             pool.install(|| {
                 robust::robustness(
-                    &config,
+                    &config.controller_design(),
                     &scenarios,
                     &controllers,
                     &draws,

@@ -7,7 +7,8 @@
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
 use susp::control::{Controller, ControllerKind, Gains};
-use susp::sim::{Nothing, run, simulate};
+use susp::scenario::{run, simulate};
+use susp::sim::Nothing;
 use susp::testing::{bump_scenario, paper_config};
 use susp::tune::cost::run_terms;
 

@@ -12,7 +12,9 @@ use susp::tune::problem::Bounds;
 /// The default tuning problem of `susp tune`: its cost (bump road, normalized by passive),
 /// the paper's search box and the default ABC settings (colony 100, 20 cycles).
 pub fn tuning(config: &Config) -> (SuspensionCost, Bounds, AbcSettings) {
-    let cost = SuspensionCost::new(config, &Gains::paper()).expect("the passive run settles");
+    let cost = config
+        .suspension_cost(&Gains::paper())
+        .expect("the passive run settles");
     let t = &config.tune;
     let (lo, hi): (Vec<f64>, Vec<f64>) = t.bounds.iter().copied().unzip();
     let bounds = Bounds::new(lo, hi).expect("the paper's bounds are valid");

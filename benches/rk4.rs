@@ -7,7 +7,8 @@ use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_m
 use std::hint::black_box;
 use susp::control::{Controller, ControllerKind, Gains};
 use susp::model::State;
-use susp::sim::{Nothing, rk4::rk4_step, simulate};
+use susp::scenario::simulate;
+use susp::sim::{Nothing, rk4::rk4_step};
 use susp::testing::{bump_scenario, paper_config};
 
 fn steps_per_second(c: &mut Criterion) {

@@ -4,7 +4,7 @@
 
 use susp::batch::{Isa, LaneSpec, run_batch_on};
 use susp::control::{ControllerKind, Gains};
-use susp::sim::simulate;
+use susp::scenario::simulate;
 use susp::tune::cost::CostTerms;
 
 fn main() {

@@ -22,9 +22,11 @@ use susp::control::{
     Command, Controller, ControllerKind, DisplacementPid, ForcePid, Fstsmc, FuzzyEstimator, Gains,
     Lqr, OuterLaw, Smc, Stsmc,
 };
+use susp::metrics::Metrics;
 use susp::model::{ActuatorKind, FA, State, VS, VU, Vehicle, XS, XU};
 use susp::road::RoadKind;
-use susp::sim::{Metrics, Observer, Sample, run};
+use susp::scenario::run;
+use susp::sim::{Observer, Sample};
 
 /// dFd/dt of lqr's `Fd = -K z` from the nominal linear model at the measured state: `dz/dt =
 /// [vs - vu, dvs/dt, vu - dxr/dt, dvu/dt]`, the accelerations of eqs. (8), (10) at the

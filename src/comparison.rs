@@ -8,13 +8,13 @@
 use rayon::prelude::*;
 
 use crate::analysis::{AnalysisError, H2Problem, LimitDistance, distance_to_limit, measured_rms};
-use crate::config::Config;
-use crate::control::{ControllerKind, Gains};
-use crate::io::trace::Trace;
+use crate::control::{AnyController, ControllerDesign, ControllerKind, Gains};
 use crate::metrics::{self, Metrics};
-use crate::road::RoadKind;
+use crate::model::Vehicle;
+use crate::road::{RandomRoadParams, RoadKind};
 use crate::robust::{Draw, RoadScenarios, RobustCell, RunOptions, robustness};
 use crate::sim::Divergence;
+use crate::sim::trace::Trace;
 
 /// Points kept per run for the figures (the trace is decimated to about this many).
 pub const TRACE_POINTS: usize = 3000;
@@ -75,10 +75,14 @@ pub type LimitColumn = Result<Vec<LimitRow>, AnalysisError>;
 
 /// The H2 limit column: for every controller that finished on the random road, the least RMS
 /// acceleration at its measured RMS tyre load and deflection against its measured RMS
-/// acceleration, for the configured vehicle and random road; in parallel on the current rayon
+/// acceleration, for the nominal `vehicle` and the `random` road; in parallel on the current rayon
 /// pool. `None` without a random-road cell.
-pub fn limit_column(config: &Config, cells: &[Cell]) -> Option<LimitColumn> {
-    let random: Vec<(ControllerKind, &Metrics)> = cells
+pub fn limit_column(
+    vehicle: &Vehicle,
+    random: &RandomRoadParams,
+    cells: &[Cell],
+) -> Option<LimitColumn> {
+    let finished: Vec<(ControllerKind, &Metrics)> = cells
         .iter()
         .filter(|c| c.road == RoadKind::Random)
         .filter_map(|c| Some((c.kind, c.outcome.as_ref().ok()?)))
@@ -86,11 +90,11 @@ pub fn limit_column(config: &Config, cells: &[Cell]) -> Option<LimitColumn> {
     if !cells.iter().any(|c| c.road == RoadKind::Random) {
         return None;
     }
-    let problem = match H2Problem::new(&config.vehicle, &config.random) {
+    let problem = match H2Problem::new(vehicle, random) {
         Ok(p) => p,
         Err(e) => return Some(Err(e)),
     };
-    Some(Ok(random
+    Some(Ok(finished
         .par_iter()
         .map(|&(kind, m)| LimitRow {
             kind,
@@ -105,7 +109,7 @@ pub fn limit_column(config: &Config, cells: &[Cell]) -> Option<LimitColumn> {
 /// `options.done` is called after each finished run. The cells returned are the finished
 /// runs, in order: a stopped comparison lacks the others.
 pub fn compare_runs(
-    config: &Config,
+    design: &ControllerDesign,
     roads: &[RoadScenarios],
     kinds: &[ControllerKind],
     gains_of: &(dyn Fn(ControllerKind) -> Gains + Sync),
@@ -122,8 +126,8 @@ pub fn compare_runs(
             }
             let scenario = roads[r].for_controller(kind);
             let mut trace = Trace::new(scenario.timing.steps(), TRACE_POINTS);
-            let mut controller = config.controller(kind, &gains_of(kind));
-            let outcome = crate::sim::run(scenario, &mut controller, &mut trace);
+            let mut controller = AnyController::new(kind, &gains_of(kind), design);
+            let outcome = crate::scenario::run(scenario, &mut controller, &mut trace);
             options.tick();
             Some(Cell {
                 road: roads[r].road,
@@ -139,7 +143,7 @@ pub fn compare_runs(
 /// The Monte Carlo sweep of every controller on every road over `draws` ([`robustness`] with
 /// `options`); `None` when `options.stop` stopped it.
 pub fn sweep(
-    config: &Config,
+    design: &ControllerDesign,
     roads: &[RoadScenarios],
     controllers: &[(ControllerKind, Gains)],
     draws: &[Draw],
@@ -151,7 +155,7 @@ pub fn sweep(
         draws: draws.len(),
         spread,
         seed,
-        cells: robustness(config, roads, controllers, draws, options)?,
+        cells: robustness(design, roads, controllers, draws, options)?,
     })
 }
 

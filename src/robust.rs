@@ -12,12 +12,13 @@
 use rayon::prelude::*;
 
 use crate::batch::{Isa, LaneSpec, run_batch_on};
-use crate::config::Config;
-use crate::control::{ControllerKind, Gains};
+use crate::control::{AnyController, ControllerDesign, ControllerKind, Gains};
+use crate::metrics::Metrics;
 use crate::metrics::{METRICS, MetricInfo};
 use crate::model::{Actuator, QuarterCar, Vehicle};
 use crate::road::RoadKind;
-use crate::sim::{Divergence, Metrics, Nothing, Scenario};
+use crate::scenario::Scenario;
+use crate::sim::{Divergence, Nothing};
 
 /// The uncertain plant parameters, in the order of [`Draw::factors`]: Ms, Ks, Cs, Kt and the
 /// hydraulic sigma, beta, gamma_s (config key names).
@@ -94,25 +95,26 @@ pub fn draws(seed: u64, n: usize, spread: f64) -> Result<Vec<Draw>, SpreadError>
         .collect())
 }
 
-/// Runs `kind` on the scenario's plant perturbed by `draw`. The controller keeps the NOMINAL
-/// sprung mass of `config` (Fd = Ms uc with the Ms it was designed for): it does not know the
+/// Runs `kind` on the scenario's plant perturbed by `draw`. The controller keeps its `design`,
+/// made for the NOMINAL plant (Fd = Ms uc with the Ms it was designed for): it does not know the
 /// perturbation. The metrics use the perturbed plant (its static wheel load, its tyre stiffness).
 pub fn run_perturbed(
-    config: &Config,
+    design: &ControllerDesign,
     scenario: &Scenario,
     kind: ControllerKind,
     gains: &Gains,
     draw: &Draw,
 ) -> Result<Metrics, Divergence> {
     let perturbed = scenario.with_plant(draw.apply_to(&scenario.plant));
-    crate::sim::run(
+    crate::scenario::run(
         &perturbed,
-        &mut config.controller(kind, gains),
+        &mut AnyController::new(kind, gains, design),
         &mut Nothing,
     )
 }
 
-/// One road's scenarios: with the actuator for the active controllers, without for passive.
+/// One road's scenarios: with the actuator for the active controllers, without for passive
+/// (the configuration makes them, [`crate::config::Config::road_scenarios`]).
 #[derive(Debug, Clone)]
 pub struct RoadScenarios {
     /// The case.
@@ -124,16 +126,6 @@ pub struct RoadScenarios {
 }
 
 impl RoadScenarios {
-    /// Both scenarios of `road`, on one generated road.
-    pub fn new(config: &Config, road: RoadKind) -> Result<Self, crate::road::RoadError> {
-        let profile = config.road(road)?;
-        Ok(Self {
-            road,
-            active: config.scenario_on(road, profile.clone(), ControllerKind::Fstsmc),
-            passive: config.scenario_on(road, profile, ControllerKind::Passive),
-        })
-    }
-
     /// The scenario of a controller.
     pub fn for_controller(&self, kind: ControllerKind) -> &Scenario {
         if kind.is_active() {
@@ -244,14 +236,14 @@ impl RunOptions<'_> {
 /// the draws of one road and controller `options.isa.width()` at a time in the lanes of
 /// [`crate::batch::run_batch_on`], the groups in parallel (rayon keeps their order). Every
 /// instruction set gives the same bits, on any number of threads. `scenarios` holds, per road,
-/// its active and its passive scenario (as [`Config::scenario`] builds them). Returns one cell
+/// its active and its passive scenario ([`crate::config::Config::road_scenarios`]). Returns one cell
 /// per road and controller, road-major (`roads[0]` with every controller first), each with its
 /// runs in draw order; `None` when `options.stop` stopped it (its statistics would be those of
 /// an arbitrary subset of the draws, so none are given). Each draw is the same plant for every
 /// controller and road (common random numbers), so the controllers are compared on the same
 /// plants. A diverging run is recorded as `None`, not an error.
 pub fn robustness(
-    config: &Config,
+    design: &ControllerDesign,
     scenarios: &[RoadScenarios],
     controllers: &[(ControllerKind, Gains)],
     draws: &[Draw],
@@ -280,7 +272,7 @@ pub fn robustness(
             let scenario = roads[r].for_controller(*kind);
             let group = &draws[start..end];
             if width > 1
-                && let Some(runs) = run_lanes(isa, config, scenario, *kind, gains, group)
+                && let Some(runs) = run_lanes(isa, design, scenario, *kind, gains, group)
             {
                 group.iter().for_each(|_| options.tick());
                 return Some(runs);
@@ -289,7 +281,7 @@ pub fn robustness(
                 group
                     .iter()
                     .map(|draw| {
-                        let run = run_perturbed(config, scenario, *kind, gains, draw).ok();
+                        let run = run_perturbed(design, scenario, *kind, gains, draw).ok();
                         options.tick();
                         run
                     })
@@ -315,17 +307,16 @@ pub fn robustness(
 /// batch cannot run it (an instruction set this CPU lacks).
 fn run_lanes(
     isa: Isa,
-    config: &Config,
+    design: &ControllerDesign,
     scenario: &Scenario,
     kind: ControllerKind,
     gains: &Gains,
     group: &[Draw],
 ) -> Option<Vec<Option<Metrics>>> {
-    // the controller keeps the nominal mass and LQR design, as in `run_perturbed`
-    let design = config.controller_design();
+    // the controller keeps the nominal design, as in `run_perturbed`
     let lanes: Vec<LaneSpec> = group
         .iter()
-        .map(|draw| LaneSpec::new(scenario, draw.apply_to(&scenario.plant), *gains, &design))
+        .map(|draw| LaneSpec::new(scenario, draw.apply_to(&scenario.plant), *gains, design))
         .collect();
     let runs = run_batch_on(
         isa,

@@ -2,11 +2,10 @@
 
 use std::sync::Arc;
 
-use super::{Divergence, Limits, Observer, Timing, simulate};
-use crate::control::Controller;
 use crate::metrics::{Metrics, MetricsAccumulator};
-use crate::model::{ActuatorKind, QuarterCar};
+use crate::model::{ActuatorKind, QuarterCar, QuarterCarDynamics, State};
 use crate::road::RoadProfile;
+use crate::sim::{Controller, Divergence, Limits, Observer, Timing, simulate_plant};
 
 /// One run's plant, road, timing and limits. The configuration builds it
 /// ([`crate::config::Config::scenario`]); the timing always belongs to the road it was made
@@ -71,4 +70,28 @@ where
     let mut metrics = scenario.metrics_accumulator();
     simulate(scenario, controller, &mut (&mut metrics, observer))?;
     Ok(metrics.finish())
+}
+
+/// Runs the scenario's plant from rest (every state 0) over its timing, calling the controller
+/// every Ts and every observer at every step. Returns the final state, or where and how the run
+/// diverged (the observers have then seen every good step before it).
+pub fn simulate<C, O>(
+    scenario: &Scenario,
+    controller: &mut C,
+    observer: &mut O,
+) -> Result<State, Divergence>
+where
+    C: Controller + ?Sized,
+    O: Observer + ?Sized,
+{
+    let plant = QuarterCarDynamics::of(&scenario.plant, scenario.actuator_kind);
+    let road = &*scenario.road;
+    simulate_plant(
+        &plant,
+        road,
+        controller,
+        &scenario.timing,
+        &scenario.limits,
+        observer,
+    )
 }

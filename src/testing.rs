@@ -8,7 +8,7 @@ use crate::config::Config;
 use crate::control::ControllerKind;
 use crate::model::Vehicle;
 use crate::road::RoadKind;
-use crate::sim::Scenario;
+use crate::scenario::Scenario;
 
 /// The passive quarter car `x' = A x + B_w xr` over `x = [xs, vs, xu, vu]`: the state matrix A
 /// of the paper's eq. (11), written out from the parameters, independently of the plant code.

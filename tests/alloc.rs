@@ -10,7 +10,8 @@ use susp::config::{self, Config};
 use susp::control::{ControllerKind, Gains};
 use susp::road::RoadKind;
 use susp::robust::RoadScenarios;
-use susp::sim::{Nothing, Observer, Sample, run, simulate};
+use susp::scenario::{run, simulate};
+use susp::sim::{Nothing, Observer, Sample};
 use susp::tune::cost::{CostTerms, run_terms};
 
 struct Counting;
@@ -90,7 +91,7 @@ impl LoopAllocations {
 fn setup(road: RoadKind) -> (Config, RoadScenarios) {
     let config = config::from_str("").expect("the built-in configuration is valid");
     // the random road is generated here, before anything is counted
-    let scenarios = RoadScenarios::new(&config, road).expect("a valid road");
+    let scenarios = config.road_scenarios(road).expect("a valid road");
     (config, scenarios)
 }
 

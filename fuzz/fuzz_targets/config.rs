@@ -45,5 +45,5 @@ fuzz_target!(|data: &[u8]| {
         return;
     };
     let mut controller = config.controller(config.controller, &config.gains);
-    let _ = susp::sim::run(&scenario, &mut controller, &mut susp::sim::Nothing);
+    let _ = susp::scenario::run(&scenario, &mut controller, &mut susp::sim::Nothing);
 });

@@ -41,7 +41,7 @@ pub struct LinearQuarterCar {
     /// Feedthrough of the force to the body acceleration, 1/Ms [1/kg].
     pub d_accel: f64,
     /// Dynamic tyre load ratio `Kt (xu - xr) / ((Ms + Mu) g)` [-] as a row of the state (the
-    /// sign of [`crate::sim::metrics`]: positive when the tyre unloads).
+    /// sign of [`crate::metrics`]: positive when the tyre unloads).
     pub c_tyre_ratio: RowVector4<f64>,
     /// Suspension deflection `xs - xu` [m] as a row of the state.
     pub c_deflection: RowVector4<f64>,

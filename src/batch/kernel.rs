@@ -4,12 +4,12 @@
 
 use super::{LaneSpec, RunOutput};
 use crate::control::{AnyController, ControllerDesign, ControllerKind, Gains};
+use crate::metrics::SquareSums;
 use crate::metrics::{Metrics, MetricsAccumulator};
 use crate::model::{Actuation, QuarterCar, QuarterCarDynamics};
 use crate::numeric::Lane;
 use crate::road::Road;
 use crate::sim::{Divergence, Limits, Observer, Timing, run_lanes};
-use crate::tune::cost::CostTerms;
 
 /// What every lane of a batch shares.
 pub(super) struct Shared<'a, R: ?Sized> {
@@ -50,7 +50,7 @@ pub(super) fn run<L: Lane, R: Road + ?Sized, const METRICS: bool>(
             shared,
             &plant,
             &mut controller,
-            CostTerms::<L>::default(),
+            SquareSums::<L>::default(),
             live,
         )
     }
@@ -72,7 +72,7 @@ impl<L: Lane> LaneOutput<L> for MetricsAccumulator<L> {
 }
 
 /// The cost terms alone: the metrics are zeros.
-impl<L: Lane> LaneOutput<L> for CostTerms<L> {
+impl<L: Lane> LaneOutput<L> for SquareSums<L> {
     fn output(&self, lane: usize) -> RunOutput {
         RunOutput {
             metrics: Metrics::default(),

@@ -6,8 +6,8 @@
 //! controller kind and one plant structure (all passive, all with the hydraulic actuator or all
 //! with the ideal one), which is how the consumers batch anyway (the tuner's candidates, the
 //! Monte Carlo draws of one mode). Every controller mode runs in the lanes. Per lane the result
-//! is what [`crate::sim::run`] returns, plus the tuning cost's terms
-//! ([`crate::tune::cost::CostTerms::means`]) from the same run.
+//! is what [`crate::scenario::run`] returns, plus the tuning cost's terms
+//! ([`crate::metrics::SquareSums::means`]) from the same run.
 //!
 //! # Same bits as one run
 //! The step (RK4, plant with the hydraulic or the ideal actuator, sampled controller with the
@@ -40,11 +40,13 @@
 mod kernel;
 
 use crate::control::{ControllerDesign, ControllerKind, Gains};
+use crate::metrics::Metrics;
 use crate::metrics::iso2631::{ComfortAccumulator, ComfortError};
 use crate::model::{Actuation, ActuatorKind, QuarterCar};
 use crate::numeric::V;
 use crate::road::Road;
-use crate::sim::{Divergence, Limits, Metrics, Scenario, Timing};
+use crate::scenario::Scenario;
+use crate::sim::{Divergence, Limits, Timing};
 use kernel::Shared;
 
 /// One run of a batch: the plant it drives and the controller it is driven by.
@@ -52,7 +54,7 @@ use kernel::Shared;
 pub struct LaneSpec {
     /// The plant (possibly with perturbed parameters).
     pub plant: QuarterCar,
-    /// Which actuator an active plant has, as [`crate::sim::Scenario::actuator_kind`]: the
+    /// Which actuator an active plant has, as [`crate::scenario::Scenario::actuator_kind`]: the
     /// hydraulic one of `plant.actuator`, or the ideal force source
     /// ([`crate::model::IdealForceCar`]). Ignored for the passive car.
     pub actuator_kind: ActuatorKind,
@@ -68,7 +70,7 @@ pub struct LaneSpec {
 }
 
 impl LaneSpec {
-    /// The run of [`crate::sim::run`] on `scenario` with its plant replaced by `plant` (a
+    /// The run of [`crate::scenario::run`] on `scenario` with its plant replaced by `plant` (a
     /// perturbed draw, or the scenario's own), driven by a controller of `gains` and `design`.
     pub fn new(
         scenario: &Scenario,
@@ -90,9 +92,9 @@ impl LaneSpec {
 /// What one run gives: its metrics and the tuning cost's terms.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RunOutput {
-    /// As [`crate::sim::MetricsAccumulator::finish`].
+    /// As [`crate::metrics::MetricsAccumulator::finish`].
     pub metrics: Metrics,
-    /// As [`crate::tune::cost::CostTerms::means`], in [`crate::tune::cost::TERM_NAMES`] order.
+    /// As [`crate::metrics::SquareSums::means`]: the six terms of the tuning cost.
     pub cost_terms: [f64; 6],
 }
 

@@ -9,10 +9,10 @@ use crate::model::{Actuator, Vehicle};
 use crate::rng::{SuspRng, seeded, uniform};
 use crate::road::RoadKind;
 use crate::road::RoadProfile;
-use crate::sim::Scenario;
+use crate::scenario::Scenario;
 use crate::tune::cost::CostTerms;
 
-/// The reference: [`crate::sim::run`] (which picks the hydraulic or the ideal car) with the
+/// The reference: [`crate::scenario::run`] (which picks the hydraulic or the ideal car) with the
 /// cost terms observing, and the controller `AnyController` builds for the lane's design.
 fn scalar_run(
     road: &RoadProfile,
@@ -32,7 +32,7 @@ fn scalar_run(
         u_max_v: spec.u_max_v,
     };
     let mut terms = CostTerms::default();
-    let metrics = crate::sim::run(&scenario, &mut controller, &mut terms)?;
+    let metrics = crate::scenario::run(&scenario, &mut controller, &mut terms)?;
     Ok(RunOutput {
         metrics,
         cost_terms: terms.means(),

@@ -17,7 +17,7 @@ use super::output::{emit, note};
 use super::{CommonArgs, InputError, Overrides, RunFailed, load_config, prepare_out_dir};
 use crate::comparison::{self, Cell, Comparison};
 use crate::control::{ControllerKind, Gains};
-use crate::io::atomic;
+use crate::files::atomic;
 use crate::io::figure::bars::{BarPanel, PercentBars};
 use crate::io::figure::robustness::{Robustness, Spread};
 use crate::io::figure::runs::{ForcePanels, RunTrace, runs_figure};
@@ -77,7 +77,11 @@ pub fn run(args: &CompareArgs) -> anyhow::Result<()> {
     let gains_of = |kind: ControllerKind| Gains::of_mode(kind, &file_gains, &config.gains);
     let scenarios: Vec<RoadScenarios> = roads
         .iter()
-        .map(|&r| RoadScenarios::new(&config, r).map_err(|e| InputError(e.to_string())))
+        .map(|&r| {
+            config
+                .road_scenarios(r)
+                .map_err(|e| InputError(e.to_string()))
+        })
         .collect::<Result<_, InputError>>()?;
     let isa = args.lanes.isa()?;
     let out = &args.common.out;
@@ -114,8 +118,15 @@ pub fn run(args: &CompareArgs) -> anyhow::Result<()> {
         stop: Some(&stop),
         done: Some(&tick),
     };
-    let cells =
-        pool.install(|| comparison::compare_runs(&config, &scenarios, &kinds, &gains_of, &options));
+    let cells = pool.install(|| {
+        comparison::compare_runs(
+            &config.controller_design(),
+            &scenarios,
+            &kinds,
+            &gains_of,
+            &options,
+        )
+    });
     bar.finish_and_clear();
     let interrupted = || stop.load(std::sync::atomic::Ordering::SeqCst);
     if interrupted() {
@@ -148,8 +159,15 @@ pub fn run(args: &CompareArgs) -> anyhow::Result<()> {
             stop: Some(&stop),
             done: Some(&tick),
         };
-        let cells = pool
-            .install(|| robust::robustness(&config, &scenarios, &controllers, &draws, &options));
+        let cells = pool.install(|| {
+            robust::robustness(
+                &config.controller_design(),
+                &scenarios,
+                &controllers,
+                &draws,
+                &options,
+            )
+        });
         bar.finish_and_clear();
         if cells.is_none() {
             note!(
@@ -163,7 +181,7 @@ pub fn run(args: &CompareArgs) -> anyhow::Result<()> {
             cells,
         })
     };
-    let limit = pool.install(|| comparison::limit_column(&config, &cells));
+    let limit = pool.install(|| comparison::limit_column(&config.vehicle, &config.random, &cells));
     let comparison = Comparison {
         roads,
         kinds,

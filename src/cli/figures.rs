@@ -19,13 +19,13 @@ use crate::comparison::TRACE_POINTS;
 use crate::config::Config;
 use crate::control::signals::{Recording, SignalSlot};
 use crate::control::{ControllerKind, FuzzyEstimator, Gains};
-use crate::io::atomic;
+use crate::files::atomic;
 use crate::io::figure::style::ROAD;
 use crate::io::figure::timeseries::{Pair, force_figure, signal_figure};
 use crate::io::figure::{self, Axis, Figure, Format, Series, Unit};
-use crate::io::trace::{self, Trace};
 use crate::metrics::Metrics;
 use crate::road::RoadKind;
+use crate::sim::trace::{self, Trace};
 use crate::sim::{Observer, Sample};
 
 /// Which files `susp figures` writes.
@@ -317,7 +317,7 @@ fn run_case(
     let passive_scenario = config.scenario_on(road, road_profile.clone(), ControllerKind::Passive);
     let steps = passive_scenario.timing.steps();
     let mut passive = Trace::new(steps, TRACE_POINTS);
-    let passive_metrics = crate::sim::run(
+    let passive_metrics = crate::scenario::run(
         &passive_scenario,
         &mut config.controller(ControllerKind::Passive, gains),
         &mut passive,
@@ -335,7 +335,7 @@ fn run_case(
         estimate: Vec::with_capacity(TRACE_POINTS + 1),
         tracking: Tracking::default(),
     };
-    let metrics = crate::sim::run(&scenario, &mut controller, &mut (&mut active, &mut est))
+    let metrics = crate::scenario::run(&scenario, &mut controller, &mut (&mut active, &mut est))
         .map_err(|d| failed(ControllerKind::Fstsmc, d))?;
     let passive = passive.finish();
     let road_peak_m = passive.series[trace::ROAD]

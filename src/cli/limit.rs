@@ -15,7 +15,7 @@ use super::{CommonArgs, InputError, Overrides, RunFailed, prepare_out_dir};
 use crate::analysis::{AnalysisError, H2Problem, RmsBounds, distance_to_limit, measured_rms};
 use crate::config::{self, Config, Edit};
 use crate::control::ControllerKind;
-use crate::io::atomic;
+use crate::files::atomic;
 use crate::io::figure::front::Mark;
 use crate::io::figure::limit::LimitFront;
 use crate::io::figure::style::{ControllerStyle, Dash, SeriesStyle, Unit};
@@ -208,7 +208,7 @@ fn measure(
         .map(|&kind| {
             let scenario = config.scenario_on(RoadKind::Random, road.clone(), kind);
             let mut controller = config.controller(kind, &config.gains);
-            let metrics = crate::sim::run(&scenario, &mut controller, &mut Nothing)
+            let metrics = crate::scenario::run(&scenario, &mut controller, &mut Nothing)
                 .map_err(|d| RunFailed(format!("{kind} on the random road: {d}")))?;
             let rms = measured_rms(&metrics);
             Ok(MeasuredRun {

@@ -210,18 +210,18 @@ pub fn with_passive_first(
 }
 
 /// Checks that the output folder can be written, before any work starts, locks it for this
-/// run (a second run into it fails with exit 2, see `crate::io::lock`), and removes the temp
+/// run (a second run into it fails with exit 2, see `crate::files::lock`), and removes the temp
 /// files that killed runs left there. Keep the returned lock alive until the run ends.
-pub fn prepare_out_dir(dir: &std::path::Path) -> anyhow::Result<crate::io::lock::DirLock> {
-    crate::io::atomic::ensure_writable_dir(dir).map_err(|e| {
+pub fn prepare_out_dir(dir: &std::path::Path) -> anyhow::Result<crate::files::lock::DirLock> {
+    crate::files::atomic::ensure_writable_dir(dir).map_err(|e| {
         anyhow::Error::new(InputError(format!(
             "the output folder `{}` cannot be created or written: {e}",
             dir.display()
         )))
     })?;
-    let lock = crate::io::lock::lock_dir(dir)
+    let lock = crate::files::lock::lock_dir(dir)
         .map_err(|e| anyhow::Error::new(InputError(e.to_string())))?;
-    for stale in crate::io::atomic::remove_stale_temp_files(dir) {
+    for stale in crate::files::atomic::remove_stale_temp_files(dir) {
         note!(
             "removed `{}`, left unfinished by a run that was killed",
             stale.display()

@@ -31,7 +31,7 @@ use crate::analysis::response::{
 };
 use crate::config::Config;
 use crate::control::{ControllerKind, Gains};
-use crate::io::atomic;
+use crate::files::atomic;
 use crate::io::figure::bode::Bode;
 use crate::io::figure::style::{COLUMN_WIDTH_PX, REFERENCE};
 use crate::io::figure::{self, Axis, Figure, FigureError, Format, Series, Unit};

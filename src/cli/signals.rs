@@ -6,7 +6,7 @@
 //! [`stop_on_signal`] (tune, compare): the first signal sets a flag the work polls, so it ends
 //! early and writes what it finished; a second signal exits at once as above.
 //! A SIGKILL cannot be caught: its temp files are removed by the next run into that folder
-//! (`crate::io::atomic::remove_stale_temp_files`).
+//! (`crate::files::atomic::remove_stale_temp_files`).
 
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, AtomicI32, Ordering};
@@ -15,7 +15,7 @@ use signal_hook::consts::{SIGINT, SIGTERM};
 use signal_hook::iterator::Signals;
 
 use super::output::note_line as note;
-use crate::io::atomic::remove_pending;
+use crate::files::atomic::remove_pending;
 
 /// The last signal received (0: none).
 static RECEIVED: AtomicI32 = AtomicI32::new(0);

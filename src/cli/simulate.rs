@@ -16,10 +16,10 @@ use crate::io::figure::Format;
 use crate::io::figure::runs::{ForcePanels, RunTrace, runs_figure};
 use crate::io::report::metrics_table;
 use crate::io::report::simulate::{SimulateSettings, simulate_json};
-use crate::io::trace::Trace;
 use crate::metrics::{self, Metrics};
 use crate::road::RoadKind;
-use crate::sim::Scenario;
+use crate::scenario::Scenario;
+use crate::sim::trace::Trace;
 
 /// Arguments of `susp simulate`.
 #[derive(Debug, Args)]
@@ -180,8 +180,8 @@ pub fn run_one(
     let mut trace = Trace::new(scenario.timing.steps(), TRACE_POINTS);
     let mut observer = (&mut csv, &mut trace);
     let outcome = match &mut recording {
-        Some(controller) => crate::sim::run(scenario, controller, &mut observer),
-        None => crate::sim::run(scenario, &mut config.controller(kind, gains), &mut observer),
+        Some(controller) => crate::scenario::run(scenario, controller, &mut observer),
+        None => crate::scenario::run(scenario, &mut config.controller(kind, gains), &mut observer),
     };
     match outcome {
         Ok(metrics) => {

@@ -26,11 +26,11 @@ use crate::batch::Isa;
 use crate::config::{self, Config, Edit};
 use crate::control::gains::TUNED_NAMES;
 use crate::control::{ControllerKind, Gains};
-use crate::io::atomic;
+use crate::files::atomic;
 use crate::io::report::tune::{gains_toml, history_csv};
 use crate::io::report::{align, metrics_table};
+use crate::metrics::Metrics;
 use crate::road::RoadKind;
-use crate::sim::Metrics;
 use crate::tune::Normalize;
 use crate::tune::abc::CycleRecord;
 use crate::tune::run::{TuneError, Tuning};
@@ -87,7 +87,7 @@ pub fn run(args: &TuneArgs) -> anyhow::Result<()> {
     };
     let (config, base_gains) = load_tune_config(args, overrides)?;
     let settings = config.tune.abc.clone();
-    Tuning::check(&config).map_err(|e| InputError(e.to_string()))?;
+    Tuning::check(&config.tune).map_err(|e| InputError(e.to_string()))?;
     let isa = args.lanes.isa()?;
     let _out_lock = prepare_out_dir(&args.common.out)?;
 
@@ -101,7 +101,7 @@ pub fn run(args: &TuneArgs) -> anyhow::Result<()> {
     let lanes = (isa != Isa::Scalar).then_some(isa);
     // A bad road is bad input (exit 2, as simulate and compare); a diverging passive reference
     // is a failed run.
-    let tuning = Tuning::new(&config, &base_gains, lanes).map_err(|e| {
+    let tuning = config.tuning(&base_gains, lanes).map_err(|e| {
         if e.is_input() {
             anyhow::Error::new(InputError(e.to_string()))
         } else {
@@ -263,7 +263,7 @@ pub fn run(args: &TuneArgs) -> anyhow::Result<()> {
                 result.best_violation
             ));
         }
-        text.push_str(&summary.text());
+        text.push_str(&crate::io::report::tune::summary_text(summary));
         text.push_str(&format!("\nmetrics on the {road_kind} road:\n"));
         let mut table: Vec<(&str, &Metrics)> = vec![("passive", &passive_metrics)];
         if let Some(m) = &paper_metrics {

@@ -8,6 +8,7 @@ pub mod design;
 pub mod force_loop;
 pub mod reader;
 pub mod road;
+mod tuning;
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -24,7 +25,9 @@ use crate::model::{Actuator, ActuatorKind, QuarterCar, Vehicle};
 use crate::road::{
     Bump, RandomRoad, RandomRoadParams, RoadError, RoadKind, RoadProfile, TwoBumps, random,
 };
-use crate::sim::{DEFAULT_DT_S, DEFAULT_TS_S, Limits, Scenario, Timing};
+use crate::robust::RoadScenarios;
+use crate::scenario::Scenario;
+use crate::sim::{DEFAULT_DT_S, DEFAULT_TS_S, Limits, Timing};
 use crate::tune::abc::AbcSettings;
 use crate::tune::{CostWeights, Normalize, PAPER_BOUNDS, TuneSettings};
 
@@ -139,6 +142,17 @@ impl Config {
             rattle_space_m: self.rattle_space_m,
             u_max_v: self.u_max_v,
         }
+    }
+
+    /// Both scenarios of `road` on one generated road: with the actuator for the active
+    /// controllers, without it for passive.
+    pub fn road_scenarios(&self, road: RoadKind) -> Result<RoadScenarios, RoadError> {
+        let profile = self.road(road)?;
+        Ok(RoadScenarios {
+            road,
+            active: self.scenario_on(road, profile.clone(), ControllerKind::Fstsmc),
+            passive: self.scenario_on(road, profile, ControllerKind::Passive),
+        })
     }
 
     /// What every controller is designed with: the nominal body mass, the valve limit, Ts, the
@@ -257,7 +271,7 @@ pub fn load(path: Option<&Path>, edits: &[Edit]) -> Result<Config, ConfigError> 
         None => (Table::new(), "the built-in configuration".to_string()),
         Some(path) => {
             let text =
-                crate::io::read::read_text_capped(path).map_err(|source| ConfigError::Read {
+                crate::files::read::read_text_capped(path).map_err(|source| ConfigError::Read {
                     what: "config file",
                     path: path.to_path_buf(),
                     source,
@@ -720,7 +734,7 @@ fn read_tune(doc: &Table, s: &mut Section, road: RoadKind, p: &mut Vec<Problem>)
 
 /// Reads a gains file: the eight tuned gains must all be there, the other modes' gains may be.
 pub fn load_gains(path: &Path) -> Result<Gains, ConfigError> {
-    let text = crate::io::read::read_text_capped(path).map_err(|source| ConfigError::Read {
+    let text = crate::files::read::read_text_capped(path).map_err(|source| ConfigError::Read {
         what: "gains file",
         path: path.to_path_buf(),
         source,

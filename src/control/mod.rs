@@ -23,44 +23,7 @@ pub use laws::{DisplacementPid, Fstsmc, Smc, Stsmc};
 pub use lqr::Lqr;
 pub use signals::Signals;
 
-/// What a controller outputs at a sample, held until the next one: per actuator input `I` of
-/// the plant (`L`, the lanes of one actuator, for the quarter car).
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct Command<I = f64> {
-    /// Desired actuator force Fd [N] (0 for passive).
-    pub desired_force_n: I,
-    /// Servo-valve command u [V], after the saturation.
-    pub valve_v: I,
-}
-
-/// A sampled controller of a plant with state `S` and actuator inputs `I`, for `L::WIDTH` runs
-/// at once (`L = f64`: one run).
-pub trait Controller<L: Lane = f64, S = [L; N_STATES], I = L> {
-    /// Reads the plant state at a sample and returns the command to hold until the next one.
-    /// Internal integrators advance by the sample period Ts here, once per call.
-    fn update(&mut self, x: &S) -> Command<I>;
-    /// [`Self::update`] with the road height `road_m` [m] under the tyre at the sample, which
-    /// the run loop calls. A controller that reads the tyre deflection `xu - xr` (LQR)
-    /// overrides it; every other one ignores the road.
-    #[inline(always)]
-    fn update_on_road(&mut self, x: &S, road_m: L) -> Command<I> {
-        let _ = road_m;
-        self.update(x)
-    }
-    /// Back to the initial internal state (integrators and memories at 0).
-    fn reset(&mut self);
-    /// Lane `lane`'s run diverged and its state is parked at rest: put its integrators at 0
-    /// too, so its values stay finite. Nothing to do for one run, which then stops.
-    #[inline(always)]
-    fn park_lane(&mut self, lane: usize) {
-        let _ = lane;
-    }
-    /// The inner signals the next [`Controller::update`] at `x` computes (lane 0), without
-    /// changing any state ([`signals::Recording`] reads them); none by default.
-    fn signals(&self, _x: &S) -> Signals {
-        Signals::NONE
-    }
-}
+pub use crate::sim::{Command, Controller};
 
 /// An outer law: desired actuator force from the state, with its own sampled integrators.
 pub trait OuterLaw<L: Lane = f64> {
@@ -312,6 +275,14 @@ pub struct Cascade<O, L = f64> {
     pub inner: ForceLoop<L>,
 }
 
+impl<L: Lane, O: OuterLaw<L>> Cascade<O, L> {
+    /// The inner signals the next update at `x` computes (lane 0), without changing any state
+    /// ([`signals::Recording`] reads them).
+    pub fn signals(&self, x: &[L; N_STATES]) -> Signals {
+        self.outer.signals(x)
+    }
+}
+
 impl<L: Lane, O: OuterLaw<L>> Controller<L> for Cascade<O, L> {
     #[inline(always)]
     fn update(&mut self, x: &[L; N_STATES]) -> Command<L> {
@@ -338,9 +309,6 @@ impl<L: Lane, O: OuterLaw<L>> Controller<L> for Cascade<O, L> {
     fn park_lane(&mut self, lane: usize) {
         self.outer.park_lane(lane);
         self.inner.park_lane(lane);
-    }
-    fn signals(&self, x: &[L; N_STATES]) -> Signals {
-        self.outer.signals(x)
     }
 }
 
@@ -444,6 +412,21 @@ macro_rules! each_mode {
     };
 }
 
+impl<L: Lane> AnyController<L> {
+    /// The inner signals the next update at `x` computes (lane 0), without changing any state
+    /// ([`signals::Recording`] reads them); none for passive.
+    pub fn signals(&self, x: &[L; N_STATES]) -> Signals {
+        match self {
+            AnyController::Passive(_) => Signals::NONE,
+            AnyController::Pid(c) => c.signals(x),
+            AnyController::Smc(c) => c.signals(x),
+            AnyController::Stsmc(c) => c.signals(x),
+            AnyController::Fstsmc(c) => c.signals(x),
+            AnyController::Lqr(c) => c.signals(x),
+        }
+    }
+}
+
 impl<L: Lane> Controller<L> for AnyController<L> {
     #[inline(always)]
     fn update(&mut self, x: &[L; N_STATES]) -> Command<L> {
@@ -458,9 +441,6 @@ impl<L: Lane> Controller<L> for AnyController<L> {
     }
     fn park_lane(&mut self, lane: usize) {
         each_mode!(self, c => Controller::<L>::park_lane(c, lane))
-    }
-    fn signals(&self, x: &[L; N_STATES]) -> Signals {
-        each_mode!(self, c => Controller::<L>::signals(c, x))
     }
 }
 

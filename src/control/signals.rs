@@ -3,7 +3,7 @@
 //! next update computes them.
 //!
 //! They are read without touching the step loop: [`Recording`] wraps a controller and, at each
-//! controller sample, asks it for [`Controller::signals`] at the sampled state before calling
+//! controller sample, asks it for [`AnyController::signals`] at the sampled state before calling
 //! [`Controller::update`] there. A run without `--signals` does not use the wrapper, so it costs
 //! nothing there; the laws compute the same terms in both paths ([`super::laws`]), so the
 //! recorded `uc` times Ms is the desired force bit for bit.
@@ -11,7 +11,7 @@
 use std::cell::Cell;
 use std::rc::Rc;
 
-use super::{Command, Controller};
+use super::{AnyController, Command, Controller};
 use crate::model::State;
 
 /// The inner signals of an outer law at one controller sample; `None` where the mode has no
@@ -68,15 +68,15 @@ pub type SignalSlot = Rc<Cell<Signals>>;
 /// observer (e.g. the CSV writer) reads at every step: between samples the signals are held,
 /// like the command.
 #[derive(Debug, Clone)]
-pub struct Recording<C> {
+pub struct Recording {
     /// The controller run.
-    pub inner: C,
+    pub inner: AnyController,
     slot: SignalSlot,
 }
 
-impl<C: Controller> Recording<C> {
+impl Recording {
     /// Wraps `inner`; the slot starts at [`Signals::NONE`] (before the first sample).
-    pub fn new(inner: C) -> Self {
+    pub fn new(inner: AnyController) -> Self {
         Self {
             inner,
             slot: Rc::new(Cell::new(Signals::NONE)),
@@ -89,7 +89,7 @@ impl<C: Controller> Recording<C> {
     }
 }
 
-impl<C: Controller> Controller for Recording<C> {
+impl Controller for Recording {
     #[inline]
     fn update(&mut self, x: &State) -> Command {
         self.slot.set(self.inner.signals(x));
@@ -106,10 +106,6 @@ impl<C: Controller> Controller for Recording<C> {
         self.slot.set(Signals::NONE);
         self.inner.reset();
     }
-
-    fn signals(&self, x: &State) -> Signals {
-        self.inner.signals(x)
-    }
 }
 
 #[cfg(test)]
@@ -125,7 +121,7 @@ mod tests {
         let config = paper_config();
         for kind in ControllerKind::ALL {
             let scenario = bump_scenario(&config, kind);
-            let bare = crate::sim::run(
+            let bare = crate::scenario::run(
                 &scenario,
                 &mut config.controller(kind, &config.gains),
                 &mut crate::sim::Nothing,
@@ -133,7 +129,8 @@ mod tests {
             .unwrap();
             let mut rec = Recording::new(config.controller(kind, &config.gains));
             let slot = rec.slot();
-            let recorded = crate::sim::run(&scenario, &mut rec, &mut crate::sim::Nothing).unwrap();
+            let recorded =
+                crate::scenario::run(&scenario, &mut rec, &mut crate::sim::Nothing).unwrap();
             assert_eq!(format!("{bare:?}"), format!("{recorded:?}"), "{kind}");
             let present = slot.get().values().map(|v| v.is_some());
             let expected = match kind {

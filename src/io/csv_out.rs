@@ -5,9 +5,9 @@
 use std::io;
 use std::path::{Path, PathBuf};
 
-use super::atomic::AtomicFile;
 use crate::control::Signals;
 use crate::control::signals::SignalSlot;
+use crate::files::atomic::AtomicFile;
 use crate::model::{FA, VS, VU, XS, XU, XV};
 use crate::sim::{Observer, Sample};
 

@@ -188,6 +188,24 @@ pub fn warnings(label: &str, m: &Metrics) -> Vec<String> {
     out
 }
 
+/// A metric's value for reading (the reports, the tune's notes): 4 significant digits, plain
+/// between 1e-3 and 1e5.
+pub fn fmt_num(v: f64) -> String {
+    if !v.is_finite() {
+        return "-".into();
+    }
+    if v == 0.0 {
+        return "0".into();
+    }
+    let magnitude = v.abs();
+    if (1e-3..1e5).contains(&magnitude) {
+        let decimals = (3 - magnitude.log10().floor() as i32).max(0) as usize;
+        format!("{v:.decimals$}")
+    } else {
+        format!("{v:.3e}")
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

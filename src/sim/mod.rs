@@ -1,22 +1,21 @@
 //! The run loop: RK4 over the plant, the sampled controller held between samples, the road
 //! evaluated once per distinct stage time, and observers that see every integration step.
 //!
-//! A [`Scenario`] (plant, road, timing, limits) is what one run needs apart from its controller;
-//! [`run`] runs it and returns the metrics, [`simulate`] is the bare loop for observers that
-//! need no metrics (the tuning cost).
+//! [`run_lanes`] is the one loop, for one run (`f64`) or for SIMD lanes of runs; what it asks
+//! of a controller ([`Controller`]) and of an observer ([`Observer`]) is defined here. A
+//! configured run (plant, road, timing, limits) is a [`crate::scenario::Scenario`].
 
+pub mod controller;
 pub mod rk4;
-pub mod scenario;
+pub mod trace;
 
-use crate::control::{Command, Controller};
-use crate::model::{Dynamics, N_STATES, QuarterCarDynamics, State, StateVar};
+use crate::model::{Dynamics, N_STATES, StateVar};
 use crate::numeric::tiny::flush_lanes;
 use crate::numeric::{Lane, Mask, States};
 use crate::road::Road;
 use rk4::rk4_step;
 
-pub use crate::metrics::{Metrics, MetricsAccumulator};
-pub use scenario::{Scenario, run};
+pub use controller::{Command, Controller};
 
 /// The integration step used unless `sim.dt` says otherwise [s].
 pub const DEFAULT_DT_S: f64 = 1e-4;
@@ -203,31 +202,7 @@ impl<L: Lane, S, I> Observer<L, S, I> for Nothing {
     fn observe(&mut self, _sample: &Sample<L, S, I>) {}
 }
 
-/// Runs the scenario's plant from rest (every state 0) over its timing, calling the controller
-/// every Ts and every observer at every step. Returns the final state, or where and how the run
-/// diverged (the observers have then seen every good step before it).
-pub fn simulate<C, O>(
-    scenario: &Scenario,
-    controller: &mut C,
-    observer: &mut O,
-) -> Result<State, Divergence>
-where
-    C: Controller + ?Sized,
-    O: Observer + ?Sized,
-{
-    let plant = QuarterCarDynamics::of(&scenario.plant, scenario.actuator_kind);
-    let road = &*scenario.road;
-    simulate_plant(
-        &plant,
-        road,
-        controller,
-        &scenario.timing,
-        &scenario.limits,
-        observer,
-    )
-}
-
-/// The loop of [`simulate`] for one run of any plant and [`Road`] (a plant with another
+/// The loop of [`crate::scenario::simulate`] for one run of any plant and [`Road`] (a plant with another
 /// actuator, a road made in a test): [`run_lanes`] at `L = f64`.
 pub fn simulate_plant<P, R, C, O>(
     plant: &P,

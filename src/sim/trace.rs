@@ -1,8 +1,8 @@
 //! The series a run's figure shows (road, body displacement, deflection, body acceleration,
 //! actuator and desired force), thinned as the run goes so memory stays flat in its length.
 
+use super::{Observer, Sample};
 use crate::model::{FA, XS, XU};
-use crate::sim::{Observer, Sample};
 
 /// The series a run's figure shows, thinned to about `target_points` per series while keeping
 /// every bucket's minimum and maximum, so spikes (chattering, shocks) stay visible.

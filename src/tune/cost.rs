@@ -1,13 +1,13 @@
 //! The tuning cost (SPEC section 6): weighted means of squared responses, accumulated during
 //! the run (no trace is kept), by default each divided by the same term of the passive run.
 
-use super::{CostWeights, Normalize};
+use super::{CostWeights, Normalize, TuneSettings};
 use crate::batch::Isa;
-use crate::config::Config;
 use crate::control::{ControllerDesign, ControllerKind, Gains};
 use crate::road::RoadKind;
 use crate::robust::RoadScenarios;
-use crate::sim::{Divergence, Scenario, simulate};
+use crate::scenario::{Scenario, simulate};
+use crate::sim::Divergence;
 
 /// Names of the cost terms, in the order of [`CostTerms::means`] and the config's weights.
 pub const TERM_NAMES: [&str; 6] = [
@@ -82,33 +82,40 @@ pub enum CostSetupError {
 }
 
 impl SuspensionCost {
-    /// The cost of `config.tune` (its roads, weights and normalization); the gains other than
-    /// the eight tuned ones come from `base_gains`.
-    pub fn new(config: &Config, base_gains: &Gains) -> Result<Self, CostSetupError> {
-        let design = config.controller_design();
-        let mut roads = Vec::new();
-        for &kind in &config.tune.roads {
-            let scenarios = RoadScenarios::new(config, kind)?;
-            let passive_terms = run_terms(
-                &scenarios.passive,
-                &design,
-                ControllerKind::Passive,
-                base_gains,
-            )
-            .map_err(|divergence| CostSetupError::Passive {
-                road: kind,
-                divergence,
-            })?;
-            roads.push(CostRoad {
-                kind,
-                scenarios,
-                passive_terms,
-            });
-        }
+    /// The cost of `settings` (its weights and normalization) on `roads`, the scenarios of its
+    /// roads, for controllers of `design`; the gains other than the eight tuned ones come from
+    /// `base_gains`. Runs the passive reference on every road.
+    pub fn new(
+        settings: &TuneSettings,
+        design: ControllerDesign,
+        roads: Vec<RoadScenarios>,
+        base_gains: &Gains,
+    ) -> Result<Self, CostSetupError> {
+        let roads = roads
+            .into_iter()
+            .map(|scenarios| {
+                let kind = scenarios.road;
+                let passive_terms = run_terms(
+                    &scenarios.passive,
+                    &design,
+                    ControllerKind::Passive,
+                    base_gains,
+                )
+                .map_err(|divergence| CostSetupError::Passive {
+                    road: kind,
+                    divergence,
+                })?;
+                Ok(CostRoad {
+                    kind,
+                    scenarios,
+                    passive_terms,
+                })
+            })
+            .collect::<Result<_, CostSetupError>>()?;
         Ok(Self {
             design,
-            weights: config.tune.weights,
-            normalize: config.tune.normalize,
+            weights: settings.weights,
+            normalize: settings.normalize,
             base_gains: *base_gains,
             roads,
             isa: Isa::detect(),

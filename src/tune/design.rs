@@ -33,7 +33,7 @@
 //! # Lanes
 //! With [`DesignProblem::with_lanes`], a batch of candidates runs as one [`batch::run_batch_on`]
 //! per road, a lane per candidate and plant; each lane gives the bits of the scalar run
-//! ([`crate::sim::run`]), so results do not depend on the lanes or on the grouping.
+//! ([`crate::scenario::run`]), so results do not depend on the lanes or on the grouping.
 
 use super::cost::{CostSetupError, CostTerms, combine};
 use super::evaluation::{Evaluation, MultiEvaluation};
@@ -41,12 +41,12 @@ use super::problem::Problem;
 use super::settings::{Aggregate, Normalize, TuneSettings};
 use super::space::{Param, SearchSpace, SpaceError};
 use crate::batch::{self, Isa, LaneSpec, RunOutput};
-use crate::config::Config;
 use crate::control::{AnyController, ControllerDesign, ControllerKind, Gains};
 use crate::metrics::{MetricInfo, Metrics};
 use crate::road::RoadKind;
 use crate::robust::{self, Draw, RoadScenarios};
-use crate::sim::{Divergence, Scenario};
+use crate::scenario::Scenario;
+use crate::sim::Divergence;
 
 /// One road of the problem, with the nominal passive suspension's results on it.
 #[derive(Debug, Clone)]
@@ -99,7 +99,7 @@ impl Assessment {
     }
 }
 
-/// The suspension design problem of `config.tune`; see the module documentation.
+/// The suspension design problem of a `[tune]` section; see the module documentation.
 #[derive(Debug, Clone)]
 pub struct DesignProblem {
     controller_design: ControllerDesign,
@@ -131,14 +131,18 @@ pub enum DesignError {
 }
 
 impl DesignProblem {
-    /// The problem of `config.tune`; the gains other than the eight tuned ones come from
-    /// `base_gains`. Runs the passive reference on every road (scalar).
-    pub fn new(config: &Config, base_gains: &Gains) -> Result<Self, DesignError> {
-        let t: &TuneSettings = &config.tune;
-        let controller_design = config.controller_design();
+    /// The problem of the tune `t` on `roads`, the scenarios of its roads, for controllers of
+    /// `controller_design`; the gains other than the eight tuned ones come from `base_gains`.
+    /// Runs the passive reference on every road (scalar).
+    pub fn new(
+        t: &TuneSettings,
+        controller_design: ControllerDesign,
+        scenario_roads: Vec<RoadScenarios>,
+        base_gains: &Gains,
+    ) -> Result<Self, DesignError> {
         let mut roads = Vec::new();
-        for &kind in &t.roads {
-            let scenarios = RoadScenarios::new(config, kind).map_err(CostSetupError::from)?;
+        for scenarios in scenario_roads {
+            let kind = scenarios.road;
             let out = scalar_run(
                 &scenarios.passive,
                 &controller_design,
@@ -428,7 +432,7 @@ fn scalar_run(
 ) -> Outcome {
     let mut controller = AnyController::new(kind, gains, design);
     let mut terms = CostTerms::default();
-    let metrics = crate::sim::run(scenario, &mut controller, &mut terms)?;
+    let metrics = crate::scenario::run(scenario, &mut controller, &mut terms)?;
     Ok(RunOutput {
         metrics,
         cost_terms: terms.means(),

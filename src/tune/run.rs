@@ -14,12 +14,14 @@ use std::sync::atomic::AtomicBool;
 use super::abc::{self, AbcError, AbcResult, AbcSettings, CycleRecord, Neighbour};
 use super::cost::CostSetupError;
 use super::design::{Assessment, DesignError, DesignProblem};
+use super::settings::TuneSettings;
 use super::summary::{self, Summary};
 use crate::batch::Isa;
-use crate::config::Config;
-use crate::control::{ControllerKind, Gains};
+use crate::control::{ControllerDesign, ControllerKind, Gains};
+use crate::metrics::Metrics;
 use crate::road::RoadKind;
-use crate::sim::{Divergence, Metrics};
+use crate::robust::RoadScenarios;
+use crate::sim::Divergence;
 
 /// Why a tune could not start or gave no gains.
 #[derive(Debug, thiserror::Error)]
@@ -110,25 +112,32 @@ impl Tuned {
 }
 
 impl Tuning {
-    /// The cheap checks of `config.tune` (colony, cycles, limit), before any run.
-    pub fn check(config: &Config) -> Result<(), TuneError> {
-        config.tune.abc.validate().map_err(TuneError::Settings)
+    /// The cheap checks of the tune `settings` (colony, cycles, limit), before any run.
+    pub fn check(settings: &TuneSettings) -> Result<(), TuneError> {
+        settings.abc.validate().map_err(TuneError::Settings)
     }
 
-    /// Checks `config.tune` and sets its problem up (runs the passive references); the gains
-    /// not tuned come from `base_gains`. `lanes`: the instruction set the candidates run on
-    /// (`None` one scalar run at a time; the same bits either way).
-    pub fn new(config: &Config, base_gains: &Gains, lanes: Option<Isa>) -> Result<Self, TuneError> {
-        Self::check(config)?;
-        let problem = DesignProblem::new(config, base_gains)?.with_lanes(lanes);
-        let neighbour = config
-            .tune
+    /// Checks `settings` and sets its problem up on `roads`, the scenarios of its roads, for
+    /// controllers of `design` (runs the passive references); the gains not tuned come from
+    /// `base_gains`. `lanes`: the instruction set the candidates run on (`None` one scalar run
+    /// at a time; the same bits either way). [`crate::config::Config::tuning`] calls it with the
+    /// configured ones.
+    pub fn new(
+        settings: &TuneSettings,
+        design: ControllerDesign,
+        roads: Vec<RoadScenarios>,
+        base_gains: &Gains,
+        lanes: Option<Isa>,
+    ) -> Result<Self, TuneError> {
+        Self::check(settings)?;
+        let problem = DesignProblem::new(settings, design, roads, base_gains)?.with_lanes(lanes);
+        let neighbour = settings
             .design
             .modification_rate
             .map_or(Neighbour::OneDimension, Neighbour::ModificationRate);
         Ok(Self {
             problem,
-            settings: config.tune.abc.clone(),
+            settings: settings.abc.clone(),
             neighbour,
             base_gains: *base_gains,
         })
@@ -210,7 +219,7 @@ impl Tuning {
 mod tests {
     use super::*;
 
-    fn short_tune() -> Config {
+    fn short_tune() -> crate::config::Config {
         let mut config = crate::testing::paper_config();
         config.timing.duration_s = 0.4;
         config.duration_given = true;
@@ -222,17 +231,17 @@ mod tests {
     #[test]
     fn the_tuned_gains_cost_what_the_search_found_and_score_as_plain_runs() {
         let config = short_tune();
-        let tuning = Tuning::new(&config, &config.gains, None).unwrap();
+        let tuning = config.tuning(&config.gains, None).unwrap();
         let tuned = tuning.run(&AtomicBool::new(false), &mut |_| {}).unwrap();
         // The reported best is the cost of the gains handed back, recomputed independently.
-        let cost = crate::tune::cost::SuspensionCost::new(&config, &config.gains).unwrap();
+        let cost = config.suspension_cost(&config.gains).unwrap();
         assert_eq!(tuned.search.best_cost, cost.of_gains(&tuned.best));
         assert_eq!(tuned.paper.cost, cost.of_gains(&Gains::paper()));
         assert_eq!(tuned.search.history.len(), 3);
         assert_eq!(tuned.road, config.tune.roads[0]);
         // The nominal metrics are the plain runs of those gains on that road.
         let scenario = config.scenario(tuned.road, ControllerKind::Fstsmc).unwrap();
-        let direct = crate::sim::run(
+        let direct = crate::scenario::run(
             &scenario,
             &mut config.controller(ControllerKind::Fstsmc, &tuned.best),
             &mut crate::sim::Nothing,
@@ -246,7 +255,7 @@ mod tests {
     fn a_colony_too_small_is_input_named_by_its_section() {
         let mut config = short_tune();
         config.tune.abc.colony_size = 2;
-        let e = Tuning::new(&config, &config.gains, None).unwrap_err();
+        let e = config.tuning(&config.gains, None).unwrap_err();
         assert!(e.is_input(), "{e}");
         assert!(e.to_string().starts_with("tune: "), "{e}");
     }

@@ -6,8 +6,7 @@
 use serde::Serialize;
 
 use super::design::{Assessment, DesignProblem};
-use crate::io::report::{align, fmt_num};
-use crate::metrics::{self, METRICS, MetricInfo};
+use crate::metrics::{self, METRICS, MetricInfo, fmt_num};
 
 /// The metrics shown when the paper's cost is minimized (its terms J1..J3 are not metrics): the
 /// body and travel measures the cost stands for, and the comfort measures a reader judges it by.
@@ -178,81 +177,5 @@ pub fn summarize(problem: &DesignProblem, columns: &[(&str, &Assessment)]) -> Su
         plants: problem.plants().len(),
         roads,
         notes,
-    }
-}
-
-impl Summary {
-    /// The tables and sentences as text.
-    pub fn text(&self) -> String {
-        let mut out = String::new();
-        for road in &self.roads {
-            out.push_str(&format!(
-                "\non the {} road (nominal plant{}):\n",
-                road.road,
-                if self.plants > 1 {
-                    format!(
-                        "; `holds` = the bound holds on all {} plants, worst value in brackets",
-                        self.plants
-                    )
-                } else {
-                    String::new()
-                }
-            ));
-            let mut header = vec!["metric".to_string(), "unit".into(), "role".into()];
-            header.extend(self.labels.iter().cloned());
-            let mut table = vec![header];
-            for row in &road.rows {
-                let role = match (row.objective, row.bound) {
-                    (true, Some(b)) => format!("objective, <= {b}"),
-                    (true, None) => "objective".into(),
-                    (false, Some(b)) => format!("<= {b}"),
-                    (false, None) => String::new(),
-                };
-                let mut line = vec![row.key.to_string(), row.unit.to_string(), role];
-                for cell in &row.cells {
-                    let mut text = cell.nominal.map_or("diverged".into(), fmt_num);
-                    if let Some(holds) = cell.holds {
-                        if self.plants > 1 {
-                            text.push_str(&format!(
-                                " [{}]",
-                                cell.worst.map_or("diverged".into(), fmt_num)
-                            ));
-                        }
-                        text.push_str(if holds { " holds" } else { " FAILS" });
-                    }
-                    line.push(text);
-                }
-                table.push(line);
-            }
-            out.push_str(&align(&table));
-        }
-        let costs: Vec<String> = self
-            .labels
-            .iter()
-            .zip(&self.costs)
-            .zip(&self.feasible)
-            .map(|((l, c), f)| {
-                format!(
-                    "{l} {}{}",
-                    c.map_or("diverged".into(), |c| format!("{c:.6}")),
-                    if *f { "" } else { " (infeasible)" }
-                )
-            })
-            .collect();
-        out.push_str(&format!(
-            "\noptimizer's cost (lower is better; the metrics above are what it means): {}\n",
-            costs.join(", ")
-        ));
-        if self.notes.is_empty() {
-            out.push_str(&format!(
-                "the {} gains are no worse than the others on any objective metric of any road and meet every constraint\n",
-                self.labels.last().map_or("", String::as_str)
-            ));
-        }
-        for note in &self.notes {
-            out.push_str(note);
-            out.push('\n');
-        }
-        out
     }
 }

@@ -3,7 +3,7 @@
 //! core's API is ported in this file alone.
 //!
 //! It calls the same library functions as the command line (the config reader with its
-//! edits, `sim::run` on a `Scenario`, `comparison::compare_runs`, `robust::robustness`,
+//! edits, `scenario::run` on a `Scenario`, `comparison::compare_runs`, `robust::robustness`,
 //! `tune::run::Tuning`), so that the same inputs give the same bits as the CLI; only the
 //! choice of roads and controllers from names is done here.
 
@@ -30,7 +30,7 @@ use susp::sim::{Divergence, Observer, Sample};
 use susp::tune::abc::CycleRecord;
 use susp::tune::cost::CostSetupError;
 use susp::tune::design::DesignError;
-use susp::tune::run::{TuneError, Tuning};
+use susp::tune::run::TuneError;
 
 /// The columns of a run, in the order and with the names of the CLI's CSV.
 pub const COLUMNS: [&str; 13] = susp::io::csv_out::COLUMNS;
@@ -343,7 +343,7 @@ pub fn simulate(config: &Config, gains: &Gains, every: usize) -> Result<SimOutco
     let timing = scenario.timing;
     let mut columns = Columns::new(timing.steps(), every);
     let mut controller = config.controller(config.controller, gains);
-    let result = susp::sim::run(&scenario, &mut controller, &mut columns);
+    let result = susp::scenario::run(&scenario, &mut controller, &mut columns);
     Ok(SimOutcome {
         settings: RunSettings {
             road: road_kind.name(),
@@ -484,7 +484,9 @@ pub fn tune(
 ) -> Result<TuneOutcome, Failure> {
     let isa = Isa::detect();
     let lanes = (isa != Isa::Scalar).then_some(isa);
-    let tuning = Tuning::new(config, base_gains, lanes).map_err(|e| tune_failure(config, e))?;
+    let tuning = config
+        .tuning(base_gains, lanes)
+        .map_err(|e| tune_failure(config, e))?;
     let seed = tuning.settings().seed;
     on_pool(threads, || {
         let threads = rayon::current_num_threads();
@@ -532,7 +534,7 @@ pub fn tune(
                 .map(|(i, w)| (i.key, *w))
                 .collect(),
             constraints,
-            summary_text: t.summary.text(),
+            summary_text: susp::io::report::tune::summary_text(&t.summary),
             notes: t.summary.notes.clone(),
             metrics_road: t.road.name(),
             passive_metrics: entries(&t.passive_metrics),
@@ -612,7 +614,11 @@ fn gains_of(config: &Config, fstsmc_gains: &Gains, kind: ControllerKind) -> Gain
 fn scenarios(config: &Config, roads: &[RoadKind]) -> Result<Vec<RoadScenarios>, InputError> {
     roads
         .iter()
-        .map(|&r| RoadScenarios::new(config, r).map_err(|e| InputError::plain(e.to_string())))
+        .map(|&r| {
+            config
+                .road_scenarios(r)
+                .map_err(|e| InputError::plain(e.to_string()))
+        })
         .collect()
 }
 
@@ -629,7 +635,13 @@ pub fn compare(
     let scenarios = scenarios(config, &road_kinds)?;
     let gains_of = |kind| gains_of(config, fstsmc_gains, kind);
     let cells = on_pool(threads, || {
-        susp::comparison::compare_runs(config, &scenarios, &kinds, &gains_of, &Default::default())
+        susp::comparison::compare_runs(
+            &config.controller_design(),
+            &scenarios,
+            &kinds,
+            &gains_of,
+            &Default::default(),
+        )
     })?;
     Ok(cells
         .into_iter()
@@ -702,7 +714,7 @@ pub fn robust_chunk(
         .collect();
     let cells = on_pool(threads, || {
         robust::robustness(
-            config,
+            &config.controller_design(),
             &scenarios,
             &controllers,
             &draws,

@@ -65,19 +65,19 @@ fn the_batched_cost_of_every_candidate_is_the_scalar_cost() {
     let lo: Vec<f64> = paper.iter().map(|g| g / 20.0).collect();
     let hi: Vec<f64> = paper.iter().map(|g| g * 20.0).collect();
     let points = susp::testing::points_in_box(&lo, &hi, 11);
-    let cost = SuspensionCost::new(&two_roads, &Gains::paper()).unwrap();
+    let cost = two_roads.suspension_cost(&Gains::paper()).unwrap();
     let scalar = batched_equals_scalar(&cost, &points);
     assert!(scalar.iter().all(|e| e.cost.is_finite() && e.cost > 0.0));
     assert_ne!(scalar[0], scalar[1]);
     // A force bound below what the controller commands: every run diverges, +inf both ways.
     let tight = config::from_str("[sim]\nduration = 0.4\nmax_force_ratio = 1e-3\n").unwrap();
-    let cost = SuspensionCost::new(&tight, &Gains::paper()).unwrap();
+    let cost = tight.suspension_cost(&Gains::paper()).unwrap();
     let scalar = batched_equals_scalar(&cost, &points[..5]);
     assert!(scalar.iter().all(|e| *e == Evaluation::DIVERGED));
     // the ideal actuator runs in the lanes too, and is not the hydraulic one
     let ideal = config::from_str("[actuator]\nkind = \"ideal\"\n[sim]\nduration = 0.4\n").unwrap();
     let hydraulic = config::from_str("[sim]\nduration = 0.4\n").unwrap();
-    let of = |c: &config::Config| SuspensionCost::new(c, &Gains::paper()).unwrap();
+    let of = |c: &config::Config| c.suspension_cost(&Gains::paper()).unwrap();
     let scalar = batched_equals_scalar(&of(&ideal), &points[..5]);
     assert_ne!(scalar, batched_equals_scalar(&of(&hydraulic), &points[..5]));
 }
@@ -85,7 +85,7 @@ fn the_batched_cost_of_every_candidate_is_the_scalar_cost() {
 #[test]
 fn tuning_gives_the_same_bits_with_batching_on_and_off_on_one_and_two_threads() {
     let config = config::from_str("[sim]\nduration = 0.5\n").unwrap();
-    let cost = SuspensionCost::new(&config, &Gains::paper()).unwrap();
+    let cost = config.suspension_cost(&Gains::paper()).unwrap();
     let (lo, hi): (Vec<f64>, Vec<f64>) = config.tune.bounds.iter().copied().unzip();
     let bounds = Bounds::new(lo, hi).unwrap();
     let settings = abc::AbcSettings {
@@ -138,7 +138,7 @@ fn robustness_gives_the_same_bits_on(actuator: &str) {
     .unwrap();
     let roads: Vec<RoadScenarios> = [RoadKind::Bump, RoadKind::Random]
         .into_iter()
-        .map(|r| RoadScenarios::new(&config, r).unwrap())
+        .map(|r| config.road_scenarios(r).unwrap())
         .collect();
     let controllers: Vec<(ControllerKind, Gains)> = ControllerKind::ALL
         .into_iter()
@@ -156,7 +156,13 @@ fn robustness_gives_the_same_bits_on(actuator: &str) {
                     isa,
                     ..Default::default()
                 };
-                robustness(&config, &roads, &controllers, &d, &options)
+                robustness(
+                    &config.controller_design(),
+                    &roads,
+                    &controllers,
+                    &d,
+                    &options,
+                )
             })
             .expect("never stopped");
         assert_eq!(cells.len(), roads.len() * controllers.len());
@@ -175,7 +181,7 @@ fn robustness_gives_the_same_bits_on(actuator: &str) {
         .position(|&k| k == ControllerKind::Fstsmc)
         .unwrap();
     let direct = run_perturbed(
-        &config,
+        &config.controller_design(),
         &roads[0].active,
         ControllerKind::Fstsmc,
         &config.gains,

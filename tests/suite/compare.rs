@@ -252,7 +252,7 @@ fn robustness_is_identical_on_one_and_two_threads() {
     let config = config::from_str("[sim]\nduration = 0.6\n").unwrap();
     let roads: Vec<RoadScenarios> = [RoadKind::Bump, RoadKind::Random]
         .into_iter()
-        .map(|r| RoadScenarios::new(&config, r).unwrap())
+        .map(|r| config.road_scenarios(r).unwrap())
         .collect();
     let controllers: Vec<(ControllerKind, Gains)> = [
         ControllerKind::Passive,
@@ -268,7 +268,15 @@ fn robustness_is_identical_on_one_and_two_threads() {
             .num_threads(threads)
             .build()
             .unwrap()
-            .install(|| robustness(&config, &roads, &controllers, &d, &Default::default()))
+            .install(|| {
+                robustness(
+                    &config.controller_design(),
+                    &roads,
+                    &controllers,
+                    &d,
+                    &Default::default(),
+                )
+            })
             .expect("never stopped")
     };
     let (one, two) = (on(1), on(2));
@@ -289,17 +297,24 @@ fn robustness_is_identical_on_one_and_two_threads() {
 #[test]
 fn the_nominal_draw_is_the_nominal_run_and_the_controller_keeps_the_nominal_mass() {
     let config = config::from_str("[sim]\nduration = 0.8\n").unwrap();
-    let road = RoadScenarios::new(&config, RoadKind::Bump).unwrap();
+    let road = config.road_scenarios(RoadKind::Bump).unwrap();
     let gains = config.gains;
     for kind in [ControllerKind::Passive, ControllerKind::Fstsmc] {
         let scenario = road.for_controller(kind);
-        let nominal = susp::sim::run(
+        let nominal = susp::scenario::run(
             scenario,
             &mut config.controller(kind, &gains),
             &mut susp::sim::Nothing,
         )
         .unwrap();
-        let drawn = run_perturbed(&config, scenario, kind, &gains, &Draw::nominal()).unwrap();
+        let drawn = run_perturbed(
+            &config.controller_design(),
+            scenario,
+            kind,
+            &gains,
+            &Draw::nominal(),
+        )
+        .unwrap();
         assert_eq!(metric_bits(&Some(nominal)), metric_bits(&Some(drawn)));
     }
     // A heavier body: the perturbed run keeps Fd = Ms_nominal uc, while a config with the heavier
@@ -316,10 +331,16 @@ fn the_nominal_draw_is_the_nominal_run_and_the_controller_keeps_the_nominal_mass
         (ControllerKind::Passive, true),
         (ControllerKind::Fstsmc, false),
     ] {
-        let unaware =
-            run_perturbed(&config, road.for_controller(kind), kind, &gains, &heavier).unwrap();
+        let unaware = run_perturbed(
+            &config.controller_design(),
+            road.for_controller(kind),
+            kind,
+            &gains,
+            &heavier,
+        )
+        .unwrap();
         // the heavy config's own scenario (its plant has the heavier body) on the same road
-        let aware = susp::sim::run(
+        let aware = susp::scenario::run(
             &heavy_config.scenario_on(RoadKind::Bump, road.active.road.clone(), kind),
             &mut heavy_config.controller(kind, &gains),
             &mut susp::sim::Nothing,

@@ -7,9 +7,10 @@ use susp::control::{
     AnyController, Command, Controller, ControllerDesign, ControllerKind, DisplacementPid,
     ForcePid, Fstsmc, FuzzyEstimator, Gains, OuterLaw, Smc, Stsmc,
 };
+use susp::metrics::Metrics;
 use susp::model::{FA, State, VS, VU, XS, XU};
 use susp::road::RoadKind;
-use susp::sim::{Divergence, Metrics, Nothing, Observer, Sample, Timing, simulate_plant};
+use susp::sim::{Divergence, Nothing, Observer, Sample, Timing, simulate_plant};
 
 // ---------------------------------------------------------------------------------------------
 // Hand computation
@@ -360,7 +361,7 @@ fn run_observed(
     observer: &mut impl Observer,
 ) -> Result<Metrics, Divergence> {
     let scenario = config.scenario(road, kind).expect("road");
-    susp::sim::run(
+    susp::scenario::run(
         &scenario,
         &mut config.controller(kind, &config.gains),
         observer,
@@ -596,7 +597,7 @@ fn every_controller_runs_every_road() {
         for kind in ControllerKind::ALL {
             let mut finite = FiniteStates(0);
             let scenario = config.scenario_on(road, profile.clone(), kind);
-            let metrics = susp::sim::run(
+            let metrics = susp::scenario::run(
                 &scenario,
                 &mut config.controller(kind, &config.gains),
                 &mut finite,

@@ -9,7 +9,6 @@ use susp::config;
 use susp::control::{ControllerKind, Gains};
 use susp::robust;
 use susp::tune::abc::{self, AbcSettings, Neighbour};
-use susp::tune::cost::SuspensionCost;
 use susp::tune::design::DesignProblem;
 use susp::tune::evaluation::{Evaluation, MultiEvaluation, pareto_dominates};
 use susp::tune::moabc::{self, MoabcSettings};
@@ -64,9 +63,10 @@ fn points(problem: &DesignProblem, n: usize) -> Vec<f64> {
 fn the_paper_setting_gives_the_bits_of_the_paper_cost_and_the_same_search() {
     let config = config::from_str("[sim]\nduration = 0.8\n").unwrap();
     assert!(config.tune.design.is_paper());
-    let cost = SuspensionCost::new(&config, &Gains::paper()).unwrap();
+    let cost = config.suspension_cost(&Gains::paper()).unwrap();
     for lanes in [None, Some(Isa::detect())] {
-        let problem = DesignProblem::new(&config, &Gains::paper())
+        let problem = config
+            .design_problem(&Gains::paper())
             .unwrap()
             .with_lanes(lanes);
         let xs = points(&problem, 6);
@@ -126,7 +126,7 @@ fn lanes_give_the_scalar_bits_for_objectives_constraints_and_draws() {
 
 /// The lanes against the scalar runs on `config` (the hydraulic or the ideal actuator).
 fn lanes_give_the_scalar_bits_on(config: &config::Config) {
-    let scalar = DesignProblem::new(config, &Gains::paper()).unwrap();
+    let scalar = config.design_problem(&Gains::paper()).unwrap();
     let lanes = scalar.clone().with_lanes(Some(Isa::detect()));
     assert_eq!(scalar.plants().len(), 3, "nominal + 2 draws");
     let xs = points(&scalar, 5);
@@ -152,7 +152,7 @@ fn the_robust_aggregate_is_the_mean_or_the_worst_of_independent_runs() {
     for (name, aggregate) in [("mean", Aggregate::Mean), ("worst", Aggregate::Worst)] {
         let config = small(name);
         assert_eq!(config.tune.design.robust.aggregate, aggregate);
-        let problem = DesignProblem::new(&config, &Gains::paper()).unwrap();
+        let problem = config.design_problem(&Gains::paper()).unwrap();
         let road = &problem.roads()[0];
         let mut plants = vec![robust::Draw::nominal()];
         plants.extend(robust::draws(1, 2, 0.2).unwrap());
@@ -165,7 +165,7 @@ fn the_robust_aggregate_is_the_mean_or_the_worst_of_independent_runs() {
             .iter()
             .map(|d| {
                 let m = robust::run_perturbed(
-                    &config,
+                    &config.controller_design(),
                     &road.scenarios.active,
                     ControllerKind::Fstsmc,
                     &Gains::paper(),
@@ -197,7 +197,8 @@ fn the_robust_aggregate_is_the_mean_or_the_worst_of_independent_runs() {
 #[test]
 fn a_robust_search_gives_the_same_bits_on_one_and_two_threads() {
     let config = small("mean");
-    let problem = DesignProblem::new(&config, &Gains::paper())
+    let problem = config
+        .design_problem(&Gains::paper())
         .unwrap()
         .with_lanes(Some(Isa::detect()));
     let settings = AbcSettings {
@@ -267,7 +268,7 @@ fn a_constraint_no_point_meets_gives_the_least_violating_point_marked_infeasible
     );
     assert!(!text.contains("pareto"));
     let config = config::from_str(&text).unwrap();
-    let problem = DesignProblem::new(&config, &Gains::paper()).unwrap();
+    let problem = config.design_problem(&Gains::paper()).unwrap();
     let settings = AbcSettings {
         colony_size: 6,
         cycles: 1,
@@ -533,7 +534,7 @@ fn the_front_is_written_the_same_on_one_and_two_threads_and_its_points_run() {
     let point = out.join("pareto/point-1.toml");
     let gains = config::load_gains(&point).unwrap();
     let config = small("mean");
-    let problem = DesignProblem::new(&config, &Gains::paper()).unwrap();
+    let problem = config.design_problem(&Gains::paper()).unwrap();
     let a1 = problem.assess(ControllerKind::Fstsmc, &gains);
     assert_eq!(a1.objectives[0], rows[0][0]);
     let sim = susp()
@@ -633,7 +634,6 @@ fn json_number(text: &str, indent: usize, key: &str) -> f64 {
 fn the_library_tune_writes_what_the_cli_writes() {
     use susp::io::report::metrics_table;
     use susp::io::report::tune::{gains_toml, history_csv};
-    use susp::tune::run::Tuning;
     let text = small_single();
     let dir = tempfile::tempdir().unwrap();
     let cfg_path = dir.path().join("design.toml");
@@ -662,7 +662,7 @@ fn the_library_tune_writes_what_the_cli_writes() {
     config.tune.abc.cycles = 2;
     config.tune.abc.colony_size = 10;
     // scalar here, lanes in the CLI: the same bits
-    let tuning = Tuning::new(&config, &config.gains, None).unwrap();
+    let tuning = config.tuning(&config.gains, None).unwrap();
     let tuned = rayon::ThreadPoolBuilder::new()
         .num_threads(1)
         .build()
@@ -679,7 +679,10 @@ fn the_library_tune_writes_what_the_cli_writes() {
         std::fs::read_to_string(out.join("history.csv")).unwrap(),
         history_csv(&tuned.search.history)
     );
-    assert!(plain.contains(&tuned.summary.text()), "{plain}");
+    assert!(
+        plain.contains(&susp::io::report::tune::summary_text(&tuned.summary)),
+        "{plain}"
+    );
     let mut table = vec![("passive", &tuned.passive_metrics)];
     if let Some(m) = &tuned.paper_metrics {
         table.push(("paper", m));
@@ -709,7 +712,8 @@ fn the_library_tune_writes_what_the_cli_writes() {
         );
     }
     // The design keys were used: not the paper's cost of the same gains.
-    let paper_cost = SuspensionCost::new(&config, &config.gains)
+    let paper_cost = config
+        .suspension_cost(&config.gains)
         .unwrap()
         .of_gains(&tuned.best);
     assert_ne!(paper_cost, tuned.search.best_cost);
@@ -718,7 +722,7 @@ fn the_library_tune_writes_what_the_cli_writes() {
 #[test]
 fn the_library_tune_refuses_a_front() {
     let config = small("mean");
-    let tuning = susp::tune::run::Tuning::new(&config, &config.gains, None).unwrap();
+    let tuning = config.tuning(&config.gains, None).unwrap();
     let e = tuning
         .run(&AtomicBool::new(false), &mut |_| {})
         .unwrap_err();

@@ -74,7 +74,7 @@ fn every_outer_law_through_every_force_loop_gives_the_one_lane_bits() {
                     .map(|spec| {
                         let lane = scenario.with_plant(spec.plant);
                         let mut controller = config.controller(kind, &config.gains);
-                        match susp::sim::run(&lane, &mut controller, &mut susp::sim::Nothing) {
+                        match susp::scenario::run(&lane, &mut controller, &mut susp::sim::Nothing) {
                             Ok(m) => m.values().map(|(_, v)| v.to_bits()).collect(),
                             Err(e) => vec![e.step as u64, e.value.to_bits()],
                         }
@@ -119,7 +119,7 @@ fn lqr_through_the_model_loops_delivers_the_force() {
                 let scenario = config.scenario(road, ControllerKind::Lqr).unwrap();
                 let mut controller = config.controller(ControllerKind::Lqr, &config.gains);
                 let mut tracking = Tracking::default();
-                let m = susp::sim::run(&scenario, &mut controller, &mut tracking).unwrap();
+                let m = susp::scenario::run(&scenario, &mut controller, &mut tracking).unwrap();
                 let what = format!("lqr through {force_loop} on {road} at Ts = {ts}");
                 assert!(tracking.gain() >= 0.95, "{what}: gain {}", tracking.gain());
                 assert!(
@@ -137,7 +137,7 @@ fn lqr_through_the_model_loops_delivers_the_force() {
             let scenario = pid.scenario(road, ControllerKind::Lqr).unwrap();
             let mut controller = pid.controller(ControllerKind::Lqr, &pid.gains);
             let mut tracking = Tracking::default();
-            let _ = susp::sim::run(&scenario, &mut controller, &mut tracking);
+            let _ = susp::scenario::run(&scenario, &mut controller, &mut tracking);
             assert!(
                 tracking.relative_error() > 0.5,
                 "the paper's PID is a relay: error {}",
@@ -153,7 +153,7 @@ fn a_robustness_sweep_over_twenty_percent_plants_stays_finite() {
         let config = loop_config(force_loop, "[sim]\nduration = 2.0\n");
         let roads: Vec<RoadScenarios> = [RoadKind::Bump, RoadKind::Random]
             .into_iter()
-            .map(|r| RoadScenarios::new(&config, r).unwrap())
+            .map(|r| config.road_scenarios(r).unwrap())
             .collect();
         let controllers = [
             (ControllerKind::Lqr, config.gains),
@@ -161,8 +161,14 @@ fn a_robustness_sweep_over_twenty_percent_plants_stays_finite() {
         ];
         // sigma, beta and gamma_s of the actuator (with Ms, Ks, Cs, Kt) within +-20 %
         let d = draws(7, 24, 0.2).unwrap();
-        let cells = robustness(&config, &roads, &controllers, &d, &Default::default())
-            .expect("never stopped");
+        let cells = robustness(
+            &config.controller_design(),
+            &roads,
+            &controllers,
+            &d,
+            &Default::default(),
+        )
+        .expect("never stopped");
         for cell in cells {
             assert!(
                 cell.runs.iter().all(Option::is_some),
@@ -236,7 +242,7 @@ fn adaptation_keeps_its_estimates_within_the_projection_on_a_600_s_random_road()
     actuator.beta_1_s *= 0.8;
     actuator.gamma_s *= 0.8;
     scenario.plant.actuator = Some(actuator);
-    let m = susp::sim::run(&scenario, &mut controller, &mut susp::sim::Nothing).unwrap();
+    let m = susp::scenario::run(&scenario, &mut controller, &mut susp::sim::Nothing).unwrap();
     assert_eq!(controller.samples, 600_001);
     assert!(m.rms_body_accel_m_s2.is_finite());
     // the estimates moved (adaptation is on) and stayed in the box (checked each sample)

@@ -8,7 +8,8 @@ use susp::config;
 use susp::control::ControllerKind;
 use susp::model::ActuatorKind;
 use susp::road::RoadKind;
-use susp::sim::{Nothing, run};
+use susp::scenario::run;
+use susp::sim::Nothing;
 
 fn rel(a: f64, b: f64) -> f64 {
     (a / b - 1.0).abs()
@@ -202,20 +203,33 @@ fn limit_refuses_another_waviness_and_bad_bounds() {
 /// hydraulic ones), for fstsmc and lqr alike.
 #[test]
 fn a_sweep_on_the_ideal_actuator_runs_the_ideal_plant() {
-    use susp::robust::{RoadScenarios, draws, robustness, run_perturbed};
+    use susp::robust::{draws, robustness, run_perturbed};
     let ideal = config::from_str("[actuator]\nkind = \"ideal\"\n[sim]\nduration = 0.6\n").unwrap();
     let hydraulic = config::from_str("[sim]\nduration = 0.6\n").unwrap();
     let d = draws(3, 4, 0.1).unwrap();
     for kind in [ControllerKind::Fstsmc, ControllerKind::Lqr] {
         let sweep = |c: &config::Config| {
-            let roads = [RoadScenarios::new(c, RoadKind::Bump).unwrap()];
-            robustness(c, &roads, &[(kind, c.gains)], &d, &Default::default())
-                .expect("never stopped")
+            let roads = [c.road_scenarios(RoadKind::Bump).unwrap()];
+            robustness(
+                &c.controller_design(),
+                &roads,
+                &[(kind, c.gains)],
+                &d,
+                &Default::default(),
+            )
+            .expect("never stopped")
         };
         let cells = sweep(&ideal);
         let scenario = ideal.scenario(RoadKind::Bump, kind).unwrap();
         for (draw, got) in d.iter().zip(&cells[0].runs) {
-            let expected = run_perturbed(&ideal, &scenario, kind, &ideal.gains, draw).ok();
+            let expected = run_perturbed(
+                &ideal.controller_design(),
+                &scenario,
+                kind,
+                &ideal.gains,
+                draw,
+            )
+            .ok();
             assert_eq!(got, &expected, "{kind}");
         }
         assert_ne!(

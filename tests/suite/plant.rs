@@ -585,7 +585,7 @@ fn a_run_past_a_bound_reports_time_step_and_state() {
         .expect("the bump moves the car more than 1 cm");
     let tight = from_str("[sim]\nmax_displacement = 0.01\n").expect("valid config");
     let kind = ControllerKind::Passive;
-    let err = susp::sim::run(
+    let err = susp::scenario::run(
         &tight.scenario_on(RoadKind::Bump, road, kind),
         &mut tight.controller(kind, &Gains::paper()),
         &mut susp::sim::Nothing,
@@ -671,7 +671,7 @@ fn an_absurd_gain_diverges_with_a_clear_error() {
     // a force loop 1e4 times too stiff and no valve limit: the hydraulic loop goes unstable
     let config = from_str("[actuator]\nsaturate = false\n[gains]\nkp = 4e6\n").expect("valid");
     let kind = ControllerKind::Fstsmc;
-    let err = susp::sim::run(
+    let err = susp::scenario::run(
         &config.scenario(RoadKind::Bump, kind).expect("bump"),
         &mut config.controller(kind, &config.gains),
         &mut susp::sim::Nothing,

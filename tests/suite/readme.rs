@@ -56,11 +56,11 @@ fn the_comparison_tables_are_what_compare_measures() {
     let config = susp::testing::paper_config();
     let roads: Vec<RoadScenarios> = RoadKind::ALL
         .iter()
-        .map(|&r| RoadScenarios::new(&config, r).unwrap())
+        .map(|&r| config.road_scenarios(r).unwrap())
         .collect();
     let kinds = ControllerKind::ALL;
     let cells = compare_runs(
-        &config,
+        &config.controller_design(),
         &roads,
         &kinds,
         &|_| config.gains,
@@ -162,4 +162,135 @@ fn the_layout_page_names_every_module_and_nothing_that_is_gone() {
             "docs/layout.md names `{word}`, which is not in the tree"
         );
     }
+}
+
+/// The top-level modules in the order of the Layout page's list (`src/main.rs` and `src/lib.rs`
+/// aside): each may use only those after it.
+fn layered_modules() -> Vec<String> {
+    let text = page("docs/layout.md");
+    let block = text
+        .split("```text\n")
+        .nth(1)
+        .and_then(|rest| rest.split("```").next())
+        .expect("docs/layout.md has its list in a ```text block");
+    let mut order = Vec::new();
+    for line in block.lines() {
+        // the paths of a row are its words before the two-space gap to the description
+        let paths = line.split("  ").next().unwrap_or("");
+        for word in paths.split_whitespace().filter(|w| w.starts_with("src/")) {
+            let name = word
+                .trim_end_matches(',')
+                .trim_start_matches("src/")
+                .trim_end_matches('/')
+                .trim_end_matches(".rs");
+            if name != "main" && name != "lib" {
+                order.push(name.to_string());
+            }
+        }
+    }
+    order
+}
+
+/// The top-level modules the library code of `path` (a file or a folder under `src/`) names
+/// as `crate::<module>`, test modules and comments aside.
+fn modules_used(path: &std::path::Path, modules: &[String]) -> Vec<(String, String)> {
+    let mut files = vec![path.to_path_buf()];
+    let mut used = Vec::new();
+    while let Some(file) = files.pop() {
+        if file.is_dir() {
+            files.extend(std::fs::read_dir(&file).unwrap().map(|e| e.unwrap().path()));
+            continue;
+        }
+        if file.extension().is_none_or(|e| e != "rs") || file.file_name().unwrap() == "tests.rs" {
+            continue;
+        }
+        let text = std::fs::read_to_string(&file).unwrap();
+        let mut code = String::new();
+        let mut lines = text.lines().peekable();
+        while let Some(line) = lines.next() {
+            let trimmed = line.trim();
+            if trimmed == "#[cfg(test)]" {
+                // an inline test module ends the library code; `mod tests;` is a file skipped above
+                match lines.peek().map(|l| l.trim()) {
+                    Some(next) if next.starts_with("mod ") && next.ends_with('{') => break,
+                    _ => continue,
+                }
+            }
+            if !trimmed.starts_with("//") {
+                code.push_str(line);
+                code.push('\n');
+            }
+        }
+        let mut push = |name: &str| {
+            if modules.iter().any(|m| m == name) {
+                used.push((name.to_string(), file.display().to_string()));
+            }
+        };
+        for (at, _) in code.match_indices("crate::") {
+            let rest = &code[at + "crate::".len()..];
+            if let Some(group) = rest.strip_prefix('{') {
+                // `use crate::{a::x, b::{y, z}}`: the first word of each path
+                let group = &group[..group.find(';').unwrap_or(group.len())];
+                let mut depth = 0;
+                let mut word_start = true;
+                let mut word = String::new();
+                for c in group.chars() {
+                    match c {
+                        '{' => depth += 1,
+                        '}' => depth -= 1,
+                        _ => {}
+                    }
+                    if c.is_alphanumeric() || c == '_' {
+                        if word_start {
+                            word.push(c);
+                        }
+                    } else {
+                        if depth == 0 && c == ':' && !word.is_empty() {
+                            push(&word);
+                        }
+                        word_start = depth == 0 && (c == ',' || c.is_whitespace() || c == '{');
+                        word.clear();
+                    }
+                }
+            } else {
+                let name: String = rest
+                    .chars()
+                    .take_while(|c| c.is_alphanumeric() || *c == '_')
+                    .collect();
+                push(&name);
+            }
+        }
+    }
+    used
+}
+
+#[test]
+fn every_module_uses_only_those_the_layout_page_lists_below_it() {
+    let order = layered_modules();
+    let src = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+    let mut wrong = Vec::new();
+    for (rank, module) in order.iter().enumerate() {
+        let path = if src.join(module).is_dir() {
+            src.join(module)
+        } else {
+            src.join(format!("{module}.rs"))
+        };
+        assert!(
+            path.exists(),
+            "docs/layout.md lists `{module}`, which is not under src/"
+        );
+        for (used, file) in modules_used(&path, &order) {
+            let below = order[rank + 1..].contains(&used);
+            if used != *module && !below {
+                wrong.push(format!("{file} uses crate::{used}, listed above {module}"));
+            }
+        }
+    }
+    wrong.sort();
+    wrong.dedup();
+    assert!(
+        wrong.is_empty(),
+        "imports against the layering of docs/layout.md (no import cycle):\n{}",
+        wrong.join("\n")
+    );
 }

@@ -362,7 +362,7 @@ fn a_second_run_into_a_locked_folder_fails_clearly() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("out");
     std::fs::create_dir(&out).unwrap();
-    let lock = susp::io::lock::lock_dir(&out).unwrap();
+    let lock = susp::files::lock::lock_dir(&out).unwrap();
     let (code, stderr) = run_in(
         dir.path(),
         &[
@@ -434,7 +434,7 @@ fn decayed_states_never_become_subnormal() {
             .unwrap();
         let mut controller = config.controller(config.controller, &config.gains);
         let mut count = Subnormals::default();
-        let metrics = susp::sim::run(&scenario, &mut controller, &mut count).unwrap();
+        let metrics = susp::scenario::run(&scenario, &mut controller, &mut count).unwrap();
         assert_eq!(count.steps, 5001);
         assert_eq!(count.count, 0, "{kind}: subnormal values seen");
         // the comfort filter sees accelerations of ~1e-298 m/s^2 and stays normal too

@@ -127,7 +127,7 @@ proptest! {
         let config = config::from_str("[sim]\nduration = 0.6\n").unwrap();
         let kind = ControllerKind::Fstsmc;
         let scenario = config.scenario(config.road, kind).unwrap();
-        match susp::sim::run(&scenario, &mut config.controller(kind, &gains), &mut susp::sim::Nothing) {
+        match susp::scenario::run(&scenario, &mut config.controller(kind, &gains), &mut susp::sim::Nothing) {
             Ok(m) => {
                 for (info, v) in m.values() {
                     prop_assert!(v.is_finite(), "{} = {}", info.key, v);

@@ -3,7 +3,6 @@
 use assert_cmd::Command;
 use susp::config;
 use susp::control::Gains;
-use susp::tune::cost::SuspensionCost;
 use susp::tune::problem::Problem;
 
 fn susp() -> Command {
@@ -13,7 +12,7 @@ fn susp() -> Command {
 #[test]
 fn passive_costs_the_sum_of_the_weights_and_the_paper_gains_cost_less() {
     let config = config::from_str("").unwrap();
-    let cost = SuspensionCost::new(&config, &Gains::paper()).unwrap();
+    let cost = config.suspension_cost(&Gains::paper()).unwrap();
     // Each normalized term is J/J = 1 exactly, so passive costs w1 + w2 + w3 = 3.
     assert_eq!(cost.passive(), 3.0);
     let paper = cost.evaluate(&Gains::paper().tuned_vector()).cost;
@@ -30,8 +29,8 @@ fn raw_cost_is_the_plain_weighted_sum() {
     let normalized = config::from_str("").unwrap();
     let raw = config::from_str("[tune]\nnormalize = \"none\"\n").unwrap();
     let (n, r) = (
-        SuspensionCost::new(&normalized, &Gains::paper()).unwrap(),
-        SuspensionCost::new(&raw, &Gains::paper()).unwrap(),
+        normalized.suspension_cost(&Gains::paper()).unwrap(),
+        raw.suspension_cost(&Gains::paper()).unwrap(),
     );
     let passive = &r.roads()[0].passive_terms;
     assert!((r.passive() - (passive[0] + passive[1] + passive[2])).abs() < 1e-15);
@@ -61,7 +60,7 @@ fn a_diverging_candidate_costs_infinity() {
     // possible with passive moving 6 cm; instead make the active run diverge with a force bound
     // below what the controller commands.
     let config = config::from_str("[sim]\nmax_force_ratio = 1e-3\n").unwrap();
-    let cost = SuspensionCost::new(&config, &Gains::paper()).unwrap();
+    let cost = config.suspension_cost(&Gains::paper()).unwrap();
     assert_eq!(
         cost.evaluate(&Gains::paper().tuned_vector()).cost,
         f64::INFINITY
@@ -74,20 +73,15 @@ fn two_roads_sum_their_costs() {
     let two = config::from_str("[tune]\nroads = [\"bump\", \"two-bumps\"]\n").unwrap();
     let other = config::from_str("[tune]\nroads = [\"two-bumps\"]\n").unwrap();
     let x = Gains::paper().tuned_vector();
-    let c = |cfg| {
-        SuspensionCost::new(cfg, &Gains::paper())
+    let c = |cfg: &config::Config| {
+        cfg.suspension_cost(&Gains::paper())
             .unwrap()
             .evaluate(&x)
             .cost
     };
     let (a, b, sum) = (c(&one), c(&other), c(&two));
     assert!((sum - (a + b)).abs() < 1e-12 * sum, "{sum} vs {a} + {b}");
-    assert_eq!(
-        SuspensionCost::new(&two, &Gains::paper())
-            .unwrap()
-            .passive(),
-        6.0
-    );
+    assert_eq!(two.suspension_cost(&Gains::paper()).unwrap().passive(), 6.0);
 }
 
 fn tune_in(dir: &std::path::Path, threads: &str) -> std::process::Output {
@@ -178,7 +172,7 @@ fn tune_gives_the_same_bits_on_one_and_two_threads_and_its_gains_round_trip() {
         String::from_utf8_lossy(&sim.stderr)
     );
     let cfg = config::from_str("").unwrap();
-    let cost = SuspensionCost::new(&cfg, &Gains::paper()).unwrap();
+    let cost = cfg.suspension_cost(&Gains::paper()).unwrap();
     let best: f64 = rows.last().unwrap()[2];
     assert_eq!(
         cost.evaluate(&gains.tuned_vector()).cost.to_bits(),
@@ -267,7 +261,7 @@ fn ctrl_c_ends_after_the_phase_and_keeps_the_best_so_far() {
         .unwrap()
         .filter_map(Result::ok)
         .filter(|e| e.file_name().to_string_lossy().starts_with('.'))
-        .filter(|e| e.file_name() != susp::io::lock::LOCK_FILE)
+        .filter(|e| e.file_name() != susp::files::lock::LOCK_FILE)
         .collect();
     assert!(
         leftovers.is_empty(),

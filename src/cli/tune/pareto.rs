@@ -22,7 +22,7 @@ use crate::analysis::H2Problem;
 use crate::config::Config;
 use crate::control::gains::TUNED_NAMES;
 use crate::control::{ControllerKind, Gains};
-use crate::io::atomic;
+use crate::files::atomic;
 use crate::io::csv_out::format_number;
 use crate::io::figure::front::{Front, Mark, front2, front3};
 use crate::io::figure::style::REFERENCE;
@@ -335,7 +335,7 @@ pub(super) fn run(
             );
         }
         text.push_str("\nthe knee point next to passive and the paper's gains:");
-        text.push_str(&knee_summary.text());
+        text.push_str(&crate::io::report::tune::summary_text(&knee_summary));
         for path in &written[..written.len().min(3)] {
             let _ = writeln!(text, "wrote {}", path.display());
         }

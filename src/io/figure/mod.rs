@@ -2,7 +2,7 @@
 //! rendered to memory as PNG (300 dpi, 3.5-inch column) or SVG (vector, sized in inches).
 //!
 //! The builders are pure: data in, bytes out ([`render`]). Writing is the caller's, through
-//! [`write_figure`] and a writer of its choice (e.g. `io::atomic::write_bytes`), so a failed
+//! [`write_figure`] and a writer of its choice (e.g. `files::atomic::write_bytes`), so a failed
 //! figure never leaves a half-written file.
 //!
 //! Style (see [`style`]): text of at least 8 pt at print size, SI units at a readable scale (mm,

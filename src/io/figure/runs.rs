@@ -6,7 +6,7 @@
 use super::style::{Axis, REFERENCE, ROAD, Unit};
 use super::timeseries::{Panel, Stacked, signal_figure};
 use super::{ControllerKind, ControllerStyle, FigureError, Series};
-use crate::io::trace::{ACC, BODY, DEFL, DESIRED, FORCE, ROAD as ROAD_SERIES, Trace};
+use crate::sim::trace::{ACC, BODY, DEFL, DESIRED, FORCE, ROAD as ROAD_SERIES, Trace};
 
 /// One run to draw: whose it is, its legend label (e.g. `fstsmc (diverged at 0.512 s)`) and its
 /// trace.

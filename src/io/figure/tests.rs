@@ -433,12 +433,12 @@ fn format_follows_the_extension_and_writes_through_the_caller() {
     assert_eq!(Format::from_path(std::path::Path::new("fig.pdf")), None);
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("x.svg");
-    let written = write_figure(&path, b"<svg/>", crate::io::atomic::write_bytes).unwrap();
+    let written = write_figure(&path, b"<svg/>", crate::files::atomic::write_bytes).unwrap();
     assert_eq!(std::fs::read(written).unwrap(), b"<svg/>");
     let err = write_figure(
         &dir.path().join("no/such/x.svg"),
         b"",
-        crate::io::atomic::write_bytes,
+        crate::files::atomic::write_bytes,
     )
     .unwrap_err();
     assert!(err.to_string().contains("no/such/x.svg"), "{err}");

@@ -398,8 +398,8 @@ pub fn compare_json(
 mod tests {
     use super::*;
     use crate::comparison::Cell;
-    use crate::io::trace::Trace;
     use crate::model::StateVar;
+    use crate::sim::trace::Trace;
 
     #[test]
     fn numbers_read_well() {

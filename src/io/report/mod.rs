@@ -8,22 +8,7 @@ pub mod tune;
 
 use crate::metrics::{METRICS, Metrics};
 
-/// A number for reading: 4 significant digits, plain between 1e-3 and 1e5.
-pub fn fmt_num(v: f64) -> String {
-    if !v.is_finite() {
-        return "-".into();
-    }
-    if v == 0.0 {
-        return "0".into();
-    }
-    let magnitude = v.abs();
-    if (1e-3..1e5).contains(&magnitude) {
-        let decimals = (3 - magnitude.log10().floor() as i32).max(0) as usize;
-        format!("{v:.decimals$}")
-    } else {
-        format!("{v:.3e}")
-    }
-}
+pub use crate::metrics::fmt_num;
 
 /// A metrics table: one row per measure, one column per run, and the improvement of each
 /// non-baseline run over the first (the baseline) in percent.

@@ -1,10 +1,13 @@
-//! The files of `susp tune`: the gains file `simulate --gains` reads, and the history CSV.
+//! The outputs of `susp tune`: the gains file `simulate --gains` reads, the history CSV, and the
+//! summary table of the tuned gains against passive and the paper's.
 
+use super::{align, fmt_num};
 use crate::control::Gains;
 use crate::control::gains::TUNED_NAMES;
 use crate::io::csv_out::format_number;
 use crate::road::RoadKind;
 use crate::tune::abc::{AbcResult, CycleRecord};
+use crate::tune::summary::Summary;
 
 /// The gains file: the eight tuned keys at the top level, as `simulate --gains` reads them.
 pub fn gains_toml(best: &Gains, result: &AbcResult, roads: &[RoadKind], seed: u64) -> String {
@@ -58,4 +61,79 @@ pub fn history_csv(history: &[CycleRecord]) -> String {
         text.push('\n');
     }
     text
+}
+
+/// The tables and sentences of a tune's [`Summary`] (passive, the paper's and the tuned gains
+/// on every road), as `susp tune` prints them.
+pub fn summary_text(summary: &Summary) -> String {
+    let mut out = String::new();
+    for road in &summary.roads {
+        out.push_str(&format!(
+            "\non the {} road (nominal plant{}):\n",
+            road.road,
+            if summary.plants > 1 {
+                format!(
+                    "; `holds` = the bound holds on all {} plants, worst value in brackets",
+                    summary.plants
+                )
+            } else {
+                String::new()
+            }
+        ));
+        let mut header = vec!["metric".to_string(), "unit".into(), "role".into()];
+        header.extend(summary.labels.iter().cloned());
+        let mut table = vec![header];
+        for row in &road.rows {
+            let role = match (row.objective, row.bound) {
+                (true, Some(b)) => format!("objective, <= {b}"),
+                (true, None) => "objective".into(),
+                (false, Some(b)) => format!("<= {b}"),
+                (false, None) => String::new(),
+            };
+            let mut line = vec![row.key.to_string(), row.unit.to_string(), role];
+            for cell in &row.cells {
+                let mut text = cell.nominal.map_or("diverged".into(), fmt_num);
+                if let Some(holds) = cell.holds {
+                    if summary.plants > 1 {
+                        text.push_str(&format!(
+                            " [{}]",
+                            cell.worst.map_or("diverged".into(), fmt_num)
+                        ));
+                    }
+                    text.push_str(if holds { " holds" } else { " FAILS" });
+                }
+                line.push(text);
+            }
+            table.push(line);
+        }
+        out.push_str(&align(&table));
+    }
+    let costs: Vec<String> = summary
+        .labels
+        .iter()
+        .zip(&summary.costs)
+        .zip(&summary.feasible)
+        .map(|((l, c), f)| {
+            format!(
+                "{l} {}{}",
+                c.map_or("diverged".into(), |c| format!("{c:.6}")),
+                if *f { "" } else { " (infeasible)" }
+            )
+        })
+        .collect();
+    out.push_str(&format!(
+        "\noptimizer's cost (lower is better; the metrics above are what it means): {}\n",
+        costs.join(", ")
+    ));
+    if summary.notes.is_empty() {
+        out.push_str(&format!(
+            "the {} gains are no worse than the others on any objective metric of any road and meet every constraint\n",
+            summary.labels.last().map_or("", String::as_str)
+        ));
+    }
+    for note in &summary.notes {
+        out.push_str(note);
+        out.push('\n');
+    }
+    out
 }
