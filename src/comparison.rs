@@ -4,10 +4,14 @@
 //!
 //! A run that diverges does not stop the comparison: its cell holds the divergence. In the
 //! robustness sweep a divergence is a result (it lowers the fraction of finite runs).
+//!
+//! Its columns are [`Entrant`]s: an outer law, and the force loop it runs through when the
+//! comparison puts several force loops side by side (`susp compare --force-loops`).
 
 use rayon::prelude::*;
 
 use crate::analysis::{AnalysisError, H2Problem, LimitDistance, distance_to_limit, measured_rms};
+use crate::control::force_loop::ForceLoopKind;
 use crate::control::{AnyController, ControllerDesign, ControllerKind, Gains};
 use crate::metrics::{self, Metrics};
 use crate::model::Vehicle;
@@ -19,12 +23,79 @@ use crate::sim::trace::Trace;
 /// Points kept per run for the figures (the trace is decimated to about this many).
 pub const TRACE_POINTS: usize = 3000;
 
+/// One column of a comparison: an outer law and, when the comparison puts several force loops
+/// side by side, the one it runs through (`None`: the configured loop, left unnamed; always
+/// `None` for passive, which has no actuator).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct Entrant {
+    /// The controller (its outer law).
+    pub kind: ControllerKind,
+    /// The force loop named, if any.
+    pub force_loop: Option<ForceLoopKind>,
+}
+
+impl Entrant {
+    /// The controller through the configured force loop.
+    pub fn plain(kind: ControllerKind) -> Self {
+        Self {
+            kind,
+            force_loop: None,
+        }
+    }
+
+    /// Every controller of `kinds` through every loop of `loops` (passive once, unnamed), in
+    /// the order of `kinds`, each law's loops in the order of `loops`; `kinds` unchanged when
+    /// `loops` is empty.
+    pub fn through(kinds: &[ControllerKind], loops: &[ForceLoopKind]) -> Vec<Self> {
+        kinds
+            .iter()
+            .flat_map(|&kind| {
+                if kind.is_active() && !loops.is_empty() {
+                    loops
+                        .iter()
+                        .map(|&l| Self {
+                            kind,
+                            force_loop: Some(l),
+                        })
+                        .collect()
+                } else {
+                    vec![Self::plain(kind)]
+                }
+            })
+            .collect()
+    }
+
+    /// `design` with this entrant's force loop (its gains those of `design`).
+    pub fn design(&self, design: &ControllerDesign) -> ControllerDesign {
+        match self.force_loop {
+            Some(kind) => ControllerDesign {
+                force_loop: crate::control::ForceLoopGains {
+                    kind,
+                    ..design.force_loop
+                },
+                ..*design
+            },
+            None => *design,
+        }
+    }
+}
+
+impl std::fmt::Display for Entrant {
+    /// The controller's name, then `/` and the force loop's when one is named (`lqr/flow`).
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self.force_loop {
+            Some(l) => write!(f, "{}/{}", self.kind, l.name()),
+            None => write!(f, "{}", self.kind),
+        }
+    }
+}
+
 /// One run of the main comparison.
 pub struct Cell {
     /// Road.
     pub road: RoadKind,
-    /// Controller.
-    pub kind: ControllerKind,
+    /// Controller and force loop.
+    pub entrant: Entrant,
     /// Its metrics, or where it diverged.
     pub outcome: Result<Metrics, Divergence>,
     /// What the figure shows (up to the divergence, if any).
@@ -39,17 +110,17 @@ pub struct Sweep {
     pub spread: f64,
     /// Seed of the draws.
     pub seed: u64,
-    /// One cell per road and controller, road-major.
-    pub cells: Vec<RobustCell>,
+    /// One cell per road and entrant, road-major, in the order of [`Comparison::entrants`].
+    pub cells: Vec<(Entrant, RobustCell)>,
 }
 
 /// A whole comparison.
 pub struct Comparison {
     /// The roads, in the user's order.
     pub roads: Vec<RoadKind>,
-    /// The controllers, passive first.
-    pub kinds: Vec<ControllerKind>,
-    /// One cell per road and controller, road-major.
+    /// The controllers (and force loops), passive first.
+    pub entrants: Vec<Entrant>,
+    /// One cell per road and entrant, road-major.
     pub cells: Vec<Cell>,
     /// The robustness sweep, if one was asked for.
     pub sweep: Option<Sweep>,
@@ -63,8 +134,8 @@ pub struct Comparison {
 /// infeasible for every controller).
 #[derive(Debug, Clone)]
 pub struct LimitRow {
-    /// The controller.
-    pub kind: ControllerKind,
+    /// The controller and force loop.
+    pub entrant: Entrant,
     /// Its distance.
     pub distance: Result<LimitDistance, AnalysisError>,
 }
@@ -82,10 +153,10 @@ pub fn limit_column(
     random: &RandomRoadParams,
     cells: &[Cell],
 ) -> Option<LimitColumn> {
-    let finished: Vec<(ControllerKind, &Metrics)> = cells
+    let finished: Vec<(Entrant, &Metrics)> = cells
         .iter()
         .filter(|c| c.road == RoadKind::Random)
-        .filter_map(|c| Some((c.kind, c.outcome.as_ref().ok()?)))
+        .filter_map(|c| Some((c.entrant, c.outcome.as_ref().ok()?)))
         .collect();
     if !cells.iter().any(|c| c.road == RoadKind::Random) {
         return None;
@@ -96,42 +167,43 @@ pub fn limit_column(
     };
     Some(Ok(finished
         .par_iter()
-        .map(|&(kind, m)| LimitRow {
-            kind,
+        .map(|&(entrant, m)| LimitRow {
+            entrant,
             distance: distance_to_limit(&problem, &measured_rms(m)),
         })
         .collect()))
 }
 
-/// Every controller of `kinds` on every road (road-major), in parallel on the current rayon
-/// pool, one at a time through the scalar run loop (with the trace the figures draw);
-/// `gains_of` gives each controller its gains. No new run starts once `options.stop` is set;
-/// `options.done` is called after each finished run. The cells returned are the finished
-/// runs, in order: a stopped comparison lacks the others.
+/// Every entrant on every road (road-major), in parallel on the current rayon pool, one at a
+/// time through the scalar run loop (with the trace the figures draw); each controller is of
+/// `design` with the entrant's force loop, and `gains_of` gives it its gains. No new run starts
+/// once `options.stop` is set; `options.done` is called after each finished run. The cells
+/// returned are the finished runs, in order: a stopped comparison lacks the others.
 pub fn compare_runs(
     design: &ControllerDesign,
     roads: &[RoadScenarios],
-    kinds: &[ControllerKind],
+    entrants: &[Entrant],
     gains_of: &(dyn Fn(ControllerKind) -> Gains + Sync),
     options: &RunOptions<'_>,
 ) -> Vec<Cell> {
-    let tasks: Vec<(usize, ControllerKind)> = (0..roads.len())
-        .flat_map(|r| kinds.iter().map(move |&k| (r, k)))
+    let tasks: Vec<(usize, Entrant)> = (0..roads.len())
+        .flat_map(|r| entrants.iter().map(move |&e| (r, e)))
         .collect();
     let cells: Vec<Option<Cell>> = tasks
         .par_iter()
-        .map(|&(r, kind)| {
+        .map(|&(r, entrant)| {
             if options.stopped() {
                 return None;
             }
+            let kind = entrant.kind;
             let scenario = roads[r].for_controller(kind);
             let mut trace = Trace::new(scenario.timing.steps(), TRACE_POINTS);
-            let mut controller = AnyController::new(kind, &gains_of(kind), design);
+            let mut controller = AnyController::new(kind, &gains_of(kind), &entrant.design(design));
             let outcome = crate::scenario::run(scenario, &mut controller, &mut trace);
             options.tick();
             Some(Cell {
                 road: roads[r].road,
-                kind,
+                entrant,
                 outcome,
                 trace: trace.finish(),
             })
@@ -140,44 +212,96 @@ pub fn compare_runs(
     cells.into_iter().flatten().collect()
 }
 
-/// The Monte Carlo sweep of every controller on every road over `draws` ([`robustness`] with
-/// `options`); `None` when `options.stop` stopped it.
+/// The Monte Carlo sweep of every entrant on every road over `draws` ([`robustness`] with
+/// `options`, once per force loop); `None` when `options.stop` stopped it. The cells are
+/// road-major, in the order of `entrants`.
+#[allow(clippy::too_many_arguments)]
 pub fn sweep(
     design: &ControllerDesign,
     roads: &[RoadScenarios],
-    controllers: &[(ControllerKind, Gains)],
+    entrants: &[Entrant],
+    gains_of: &(dyn Fn(ControllerKind) -> Gains + Sync),
     draws: &[Draw],
     spread: f64,
     seed: u64,
     options: &RunOptions<'_>,
 ) -> Option<Sweep> {
+    // one robustness run per force loop (each with its own design), in the entrants' order
+    let mut loops: Vec<Option<ForceLoopKind>> = Vec::new();
+    for e in entrants {
+        if !loops.contains(&e.force_loop) {
+            loops.push(e.force_loop);
+        }
+    }
+    let mut found: Vec<(Entrant, RobustCell)> = Vec::new();
+    for force_loop in loops {
+        let group: Vec<Entrant> = entrants
+            .iter()
+            .copied()
+            .filter(|e| e.force_loop == force_loop)
+            .collect();
+        let controllers: Vec<(ControllerKind, Gains)> =
+            group.iter().map(|e| (e.kind, gains_of(e.kind))).collect();
+        let cells = robustness(
+            &group[0].design(design),
+            roads,
+            &controllers,
+            draws,
+            options,
+        )?;
+        // road-major, then the group's order
+        let per_road = group.len();
+        found.extend(
+            cells
+                .into_iter()
+                .enumerate()
+                .map(|(i, cell)| (group[i % per_road], cell)),
+        );
+    }
+    let mut cells = Vec::with_capacity(found.len());
+    for road in roads {
+        for entrant in entrants {
+            let at = found
+                .iter()
+                .position(|(e, c)| e == entrant && c.road == road.road)
+                .expect("every entrant ran on every road");
+            cells.push(found.swap_remove(at));
+        }
+    }
     Some(Sweep {
         draws: draws.len(),
         spread,
         seed,
-        cells: robustness(design, roads, controllers, draws, options)?,
+        cells,
     })
 }
 
 impl Comparison {
-    /// The cell of a road and controller.
-    pub fn cell(&self, road: RoadKind, kind: ControllerKind) -> Option<&Cell> {
-        self.cells.iter().find(|c| c.road == road && c.kind == kind)
+    /// The cell of a road and entrant.
+    pub fn cell(&self, road: RoadKind, entrant: Entrant) -> Option<&Cell> {
+        self.cells
+            .iter()
+            .find(|c| c.road == road && c.entrant == entrant)
     }
 
-    /// The limit row of a controller on the random road, if there is one.
-    pub fn limit_row(&self, kind: ControllerKind) -> Option<&LimitRow> {
+    /// The limit row of an entrant on the random road, if there is one.
+    pub fn limit_row(&self, entrant: Entrant) -> Option<&LimitRow> {
         self.limit
             .as_ref()?
             .as_ref()
             .ok()?
             .iter()
-            .find(|r| r.kind == kind)
+            .find(|r| r.entrant == entrant)
+    }
+
+    /// Whether the entrants name their force loops (several side by side).
+    pub fn names_force_loops(&self) -> bool {
+        self.entrants.iter().any(|e| e.force_loop.is_some())
     }
 
     /// The passive metrics of a road, if that run finished.
     pub fn passive(&self, road: RoadKind) -> Option<&Metrics> {
-        self.cell(road, ControllerKind::Passive)
+        self.cell(road, Entrant::plain(ControllerKind::Passive))
             .and_then(|c| c.outcome.as_ref().ok())
     }
 
@@ -187,7 +311,7 @@ impl Comparison {
             .iter()
             .filter_map(|c| {
                 let d = c.outcome.as_ref().err()?;
-                Some(format!("{} on the {} road: {d}", c.kind, c.road))
+                Some(format!("{} on the {} road: {d}", c.entrant, c.road))
             })
             .collect()
     }
@@ -197,7 +321,44 @@ impl Comparison {
         self.cells
             .iter()
             .filter_map(|c| Some((c, c.outcome.as_ref().ok()?)))
-            .flat_map(|(c, m)| metrics::warnings(&format!("{} on the {} road", c.kind, c.road), m))
+            .flat_map(|(c, m)| {
+                metrics::warnings(&format!("{} on the {} road", c.entrant, c.road), m)
+            })
             .collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn entrants_are_each_active_law_through_each_loop_passive_once() {
+        use ControllerKind::{Lqr, Passive, Smc};
+        use ForceLoopKind::{Backstepping, Flow};
+        let e = Entrant::through(&[Passive, Lqr, Smc], &[Flow, Backstepping]);
+        let names: Vec<String> = e.iter().map(|e| e.to_string()).collect();
+        assert_eq!(
+            names,
+            [
+                "passive",
+                "lqr/flow",
+                "lqr/backstepping",
+                "smc/flow",
+                "smc/backstepping"
+            ]
+        );
+        assert_eq!(
+            Entrant::through(&[Passive, Lqr], &[]),
+            [Passive, Lqr].map(Entrant::plain)
+        );
+        let design = crate::testing::paper_config().controller_design();
+        assert_eq!(e[2].design(&design).force_loop.kind, Backstepping);
+        assert_eq!(
+            e[2].design(&design).force_loop.k_f,
+            design.force_loop.k_f,
+            "the loop's gains stay those of the design"
+        );
+        assert_eq!(e[0].design(&design), design);
     }
 }

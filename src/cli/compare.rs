@@ -15,7 +15,8 @@ use clap::Args;
 
 use super::output::{emit, note};
 use super::{CommonArgs, InputError, Overrides, RunFailed, load_config, prepare_out_dir};
-use crate::comparison::{self, Cell, Comparison};
+use crate::comparison::{self, Cell, Comparison, Entrant};
+use crate::control::force_loop::ForceLoopKind;
 use crate::control::{ControllerKind, Gains};
 use crate::files::atomic;
 use crate::io::figure::bars::{BarPanel, PercentBars};
@@ -34,6 +35,12 @@ pub struct CompareArgs {
     #[arg(long, value_delimiter = ',', value_name = "LIST",
           value_parser = clap::builder::PossibleValuesParser::new(ControllerKind::NAMES))]
     pub controllers: Vec<String>,
+    /// Force loops, comma separated (pid, flow, backstepping): every active controller runs
+    /// through each, one column (and CSV row) per controller and loop, with the gains of
+    /// `[force_loop]`. Default: the configured loop alone, unnamed.
+    #[arg(long = "force-loops", value_delimiter = ',', value_name = "LIST",
+          value_parser = clap::builder::PossibleValuesParser::new(ForceLoopKind::NAMES))]
+    pub force_loops: Vec<String>,
     /// Roads, comma separated (default bump,two-bumps,random; `profile` when `[road.profile]`
     /// is configured).
     #[arg(long, value_delimiter = ',', value_name = "LIST",
@@ -68,6 +75,15 @@ pub struct CompareArgs {
 pub fn run(args: &CompareArgs) -> anyhow::Result<()> {
     let started = Instant::now();
     let kinds = controllers_of(&args.controllers);
+    let loops = force_loops_of(&args.force_loops);
+    if !loops.is_empty() && args.common.force_loop.is_some() {
+        return Err(InputError(
+            "--force-loop and --force-loops: give one (--force-loops runs every loop it lists)"
+                .into(),
+        )
+        .into());
+    }
+    let entrants = Entrant::through(&kinds, &loops);
     let roads = roads_of(&args.roads);
     // Checked before any work; the draws themselves are cheap and made here, serially.
     let draws = robust::draws(args.seed, args.uncertainty as usize, args.spread)
@@ -94,9 +110,9 @@ pub fn run(args: &CompareArgs) -> anyhow::Result<()> {
     let threads = pool.current_num_threads();
     note!(
         "comparing {} on {} ({} runs, {} thread{})",
-        kinds
+        entrants
             .iter()
-            .map(|k| k.name())
+            .map(|e| e.to_string())
             .collect::<Vec<_>>()
             .join(", "),
         roads
@@ -104,13 +120,13 @@ pub fn run(args: &CompareArgs) -> anyhow::Result<()> {
             .map(|r| r.name())
             .collect::<Vec<_>>()
             .join(", "),
-        kinds.len() * roads.len(),
+        entrants.len() * roads.len(),
         threads,
         if threads == 1 { "" } else { "s" }
     );
     // Ctrl-C (or SIGTERM) starts no new run: the finished rows are written, exit 130 (143).
     let stop = super::signals::stop_on_signal();
-    let runs = kinds.len() * roads.len();
+    let runs = entrants.len() * roads.len();
     let bar = progress_bar(runs as u64, "runs", args.common.json);
     let tick = || bar.inc(1);
     let options = RunOptions {
@@ -122,7 +138,7 @@ pub fn run(args: &CompareArgs) -> anyhow::Result<()> {
         comparison::compare_runs(
             &config.controller_design(),
             &scenarios,
-            &kinds,
+            &entrants,
             &gains_of,
             &options,
         )
@@ -144,12 +160,10 @@ pub fn run(args: &CompareArgs) -> anyhow::Result<()> {
             draws.len(),
             100.0 * args.spread,
             args.seed,
-            draws.len() * kinds.len() * roads.len()
+            draws.len() * entrants.len() * roads.len()
         );
-        let controllers: Vec<(ControllerKind, Gains)> =
-            kinds.iter().map(|&k| (k, gains_of(k))).collect();
         let bar = progress_bar(
-            (draws.len() * kinds.len() * roads.len()) as u64,
+            (draws.len() * entrants.len() * roads.len()) as u64,
             "robustness runs",
             args.common.json,
         );
@@ -159,32 +173,30 @@ pub fn run(args: &CompareArgs) -> anyhow::Result<()> {
             stop: Some(&stop),
             done: Some(&tick),
         };
-        let cells = pool.install(|| {
-            robust::robustness(
+        let sweep = pool.install(|| {
+            comparison::sweep(
                 &config.controller_design(),
                 &scenarios,
-                &controllers,
+                &entrants,
+                &gains_of,
                 &draws,
+                args.spread,
+                args.seed,
                 &options,
             )
         });
         bar.finish_and_clear();
-        if cells.is_none() {
+        if sweep.is_none() {
             note!(
                 "interrupted: the robustness sweep is left out (its statistics would cover an arbitrary subset of the draws)"
             );
         }
-        cells.map(|cells| comparison::Sweep {
-            draws: draws.len(),
-            spread: args.spread,
-            seed: args.seed,
-            cells,
-        })
+        sweep
     };
     let limit = pool.install(|| comparison::limit_column(&config.vehicle, &config.random, &cells));
     let comparison = Comparison {
         roads,
-        kinds,
+        entrants,
         cells,
         sweep,
         limit,
@@ -220,12 +232,34 @@ pub fn run(args: &CompareArgs) -> anyhow::Result<()> {
     if let Some(s) = &comparison.sweep {
         write("robust.csv", &report::robust_csv(&s.cells), &mut written)?;
     }
-    for &road in &comparison.roads {
-        written.push(road_figure(out, road, &comparison.cells)?);
-    }
-    written.push(bars_figure(out, &comparison)?);
-    if let Some(sweep) = &comparison.sweep {
-        written.push(robust_figure(out, &comparison.roads, sweep)?);
+    // one set of figures per force loop (`-<loop>` in the names) when several are compared:
+    // a figure compares the outer laws through one loop, the table compares the loops
+    let figure_loops: Vec<Option<ForceLoopKind>> = if loops.is_empty() {
+        vec![None]
+    } else {
+        loops.iter().copied().map(Some).collect()
+    };
+    for force_loop in figure_loops {
+        let shown: Vec<Entrant> = comparison
+            .entrants
+            .iter()
+            .copied()
+            .filter(|e| e.force_loop.is_none() || e.force_loop == force_loop)
+            .collect();
+        let suffix = force_loop.map_or(String::new(), |l| format!("-{}", l.name()));
+        for &road in &comparison.roads {
+            written.push(road_figure(out, road, &comparison.cells, &shown, &suffix)?);
+        }
+        written.push(bars_figure(out, &comparison, &shown, &suffix)?);
+        if let Some(sweep) = &comparison.sweep {
+            written.push(robust_figure(
+                out,
+                &comparison.roads,
+                sweep,
+                &shown,
+                &suffix,
+            )?);
+        }
     }
 
     if args.common.json {
@@ -285,6 +319,17 @@ fn controllers_of(names: &[String]) -> Vec<ControllerKind> {
     super::with_passive_first(names, &ControllerKind::ALL)
 }
 
+/// The force loops asked for, each once, in the user's order (none: the configured loop).
+fn force_loops_of(names: &[String]) -> Vec<ForceLoopKind> {
+    let mut loops = Vec::new();
+    for l in names.iter().filter_map(|n| ForceLoopKind::from_name(n)) {
+        if !loops.contains(&l) {
+            loops.push(l);
+        }
+    }
+    loops
+}
+
 /// The roads asked for, each once, in the user's order.
 fn roads_of(names: &[String]) -> Vec<RoadKind> {
     if names.is_empty() {
@@ -299,37 +344,49 @@ fn roads_of(names: &[String]) -> Vec<RoadKind> {
     roads
 }
 
-fn road_figure(out: &Path, road: RoadKind, cells: &[Cell]) -> anyhow::Result<PathBuf> {
-    let shown: Vec<&Cell> = cells.iter().filter(|c| c.road == road).collect();
+/// `compare-<road><suffix>.png`: the runs of the `entrants` on `road`, overlaid.
+fn road_figure(
+    out: &Path,
+    road: RoadKind,
+    cells: &[Cell],
+    entrants: &[Entrant],
+    suffix: &str,
+) -> anyhow::Result<PathBuf> {
+    let shown: Vec<&Cell> = cells
+        .iter()
+        .filter(|c| c.road == road && entrants.contains(&c.entrant))
+        .collect();
     let labels: Vec<String> = shown
         .iter()
         .map(|c| match &c.outcome {
-            Ok(_) => c.kind.name().to_string(),
-            Err(d) => format!("{} (diverged at {:.3} s)", c.kind, d.t_s),
+            Ok(_) => c.entrant.to_string(),
+            Err(d) => format!("{} (diverged at {:.3} s)", c.entrant, d.t_s),
         })
         .collect();
     let runs: Vec<RunTrace> = shown
         .iter()
         .zip(&labels)
         .map(|(c, label)| RunTrace {
-            controller: c.kind,
+            controller: c.entrant.kind,
             label,
             trace: &c.trace,
         })
         .collect();
-    let path = out.join(format!("compare-{road}.png"));
+    let path = out.join(format!("compare-{road}{suffix}.png"));
     // the force of four controllers in one panel is unreadable: simulate draws it per controller
     let figure = runs_figure(&runs, ForcePanels::Omitted).map_err(|e| RunFailed(e.to_string()))?;
     super::figures::save(&path, &figure, Format::Png)
 }
 
-/// `compare-robust.png`: per controller the median and 5-95 % interval of each main metric
-/// over the sampled plants, one panel per road and metric (diverged draws left out; the
-/// table's `finite` column says how many).
+/// `compare-robust<suffix>.png`: per entrant the median and 5-95 % interval of each main
+/// metric over the sampled plants, one panel per road and metric (diverged draws left out;
+/// the table's `finite` column says how many).
 fn robust_figure(
     out: &Path,
     roads: &[RoadKind],
     sweep: &comparison::Sweep,
+    entrants: &[Entrant],
+    suffix: &str,
 ) -> anyhow::Result<PathBuf> {
     let unit_of = |key: &str| match crate::metrics::info(key).map(|i| i.unit) {
         Some("m") => Unit::Millimetre,
@@ -344,22 +401,22 @@ fn robust_figure(
             keys.push((road, key));
         }
     }
-    let mut kinds: Vec<ControllerKind> = Vec::new();
-    for c in &sweep.cells {
-        if !kinds.contains(&c.kind) {
-            kinds.push(c.kind);
+    let mut shown: Vec<Entrant> = Vec::new();
+    for (e, _) in &sweep.cells {
+        if entrants.contains(e) && !shown.contains(e) {
+            shown.push(*e);
         }
     }
-    let rows = kinds
+    let rows = shown
         .iter()
-        .map(|&kind| {
+        .map(|&entrant| {
             let spreads = keys
                 .iter()
                 .map(|&(road, key)| {
-                    let cell = sweep
+                    let (_, cell) = sweep
                         .cells
                         .iter()
-                        .find(|c| c.road == road && c.kind == kind)?;
+                        .find(|(e, c)| c.road == road && *e == entrant)?;
                     let samples: Vec<f64> = cell
                         .runs
                         .iter()
@@ -369,17 +426,30 @@ fn robust_figure(
                     Spread::from_samples(&samples)
                 })
                 .collect();
-            (kind, spreads)
+            (entrant.kind, spreads)
         })
         .collect();
     let figure = Robustness { metrics, rows };
-    super::figures::save(&out.join("compare-robust.png"), &figure, Format::Png)
+    super::figures::save(
+        &out.join(format!("compare-robust{suffix}.png")),
+        &figure,
+        Format::Png,
+    )
 }
 
-fn bars_figure(out: &Path, comparison: &Comparison) -> anyhow::Result<PathBuf> {
+/// `compare-bars<suffix>.png`: the main metrics of the active `entrants` in % of passive.
+fn bars_figure(
+    out: &Path,
+    comparison: &Comparison,
+    entrants: &[Entrant],
+    suffix: &str,
+) -> anyhow::Result<PathBuf> {
     let roads = &comparison.roads;
-    let kinds = &comparison.kinds;
-    let active: Vec<ControllerKind> = kinds.iter().copied().filter(|k| k.is_active()).collect();
+    let active: Vec<Entrant> = entrants
+        .iter()
+        .copied()
+        .filter(|e| e.kind.is_active())
+        .collect();
     let panels: Vec<BarPanel> = roads
         .iter()
         .map(|&road| {
@@ -389,8 +459,8 @@ fn bars_figure(out: &Path, comparison: &Comparison) -> anyhow::Result<PathBuf> {
                 .map(|(key, _)| {
                     active
                         .iter()
-                        .map(|&k| {
-                            let m = comparison.cell(road, k)?.outcome.as_ref().ok()?;
+                        .map(|&e| {
+                            let m = comparison.cell(road, e)?.outcome.as_ref().ok()?;
                             let base = passive?.get(key)?;
                             let value = m.get(key)?;
                             (base > 0.0).then(|| 100.0 * value / base)
@@ -406,11 +476,15 @@ fn bars_figure(out: &Path, comparison: &Comparison) -> anyhow::Result<PathBuf> {
         .collect();
     let figure = PercentBars {
         groups: MAIN_METRICS.iter().map(|m| m.1.to_string()).collect(),
-        series: active.to_vec(),
+        series: active.iter().map(|e| e.kind).collect(),
         panels,
         x_title: "Metric in % of passive (lower is better)".into(),
     };
-    super::figures::save(&out.join("compare-bars.png"), &figure, Format::Png)
+    super::figures::save(
+        &out.join(format!("compare-bars{suffix}.png")),
+        &figure,
+        Format::Png,
+    )
 }
 
 #[cfg(test)]

@@ -13,6 +13,7 @@ use std::sync::atomic::AtomicBool;
 use toml::Table;
 
 use susp::batch::Isa;
+use susp::comparison::Entrant;
 pub use susp::config::Config;
 /// One keyword argument written into the document before it is read, as the CLI writes its
 /// flags (`Edit::new("sim.dt", value, "dt=")`), so that it passes the same checks and its
@@ -634,11 +635,12 @@ pub fn compare(
     let (road_kinds, kinds) = roads_and_controllers(roads, controllers, true)?;
     let scenarios = scenarios(config, &road_kinds)?;
     let gains_of = |kind| gains_of(config, fstsmc_gains, kind);
+    let entrants: Vec<Entrant> = kinds.iter().map(|&k| Entrant::plain(k)).collect();
     let cells = on_pool(threads, || {
         susp::comparison::compare_runs(
             &config.controller_design(),
             &scenarios,
-            &kinds,
+            &entrants,
             &gains_of,
             &Default::default(),
         )
@@ -647,7 +649,7 @@ pub fn compare(
         .into_iter()
         .map(|c| CompareRow {
             road: c.road.name(),
-            controller: c.kind.name(),
+            controller: c.entrant.kind.name(),
             metrics: c
                 .outcome
                 .map(|m| entries(&m))

@@ -272,3 +272,134 @@ fn a_bad_force_loop_gain_is_refused_naming_its_key() {
         "the paper's loop by default"
     );
 }
+
+/// The rows of a CSV file, split on commas, header first.
+fn csv_rows(path: &std::path::Path) -> Vec<Vec<String>> {
+    std::fs::read_to_string(path)
+        .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+        .lines()
+        .map(|l| l.split(',').map(str::to_string).collect())
+        .collect()
+}
+
+/// `compare --force-loops pid,flow` runs every active law through both loops: one CSV row per
+/// road, law and loop (a `force_loop` column, empty for passive), each with the bits of the
+/// same law compared alone through that loop (`--force-loop`), in compare.csv and robust.csv;
+/// one set of figures per loop.
+#[test]
+fn compare_force_loops_gives_one_row_per_law_and_loop_with_the_one_loop_bits() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = |name: &str, extra: &[&str]| {
+        let out = dir.path().join(name);
+        assert_cmd::Command::cargo_bin("susp")
+            .unwrap()
+            .args(["compare", "--roads", "bump", "--controllers", "lqr,smc"])
+            .args(["--duration", "0.5", "--uncertainty", "3", "--out"])
+            .arg(&out)
+            .args(extra)
+            .assert()
+            .success();
+        out
+    };
+    let both = run("both", &["--force-loops", "pid,flow"]);
+    let alone = [
+        ("pid", run("pid", &[])),
+        ("flow", run("flow", &["--force-loop", "flow"])),
+    ];
+    for file in ["compare.csv", "robust.csv"] {
+        let rows = csv_rows(&both.join(file));
+        assert_eq!(rows[0][..3], ["road", "controller", "force_loop"], "{file}");
+        let laws: Vec<(&str, &str)> = rows[1..]
+            .iter()
+            .map(|r| (r[1].as_str(), r[2].as_str()))
+            .collect();
+        assert_eq!(
+            laws,
+            [
+                ("passive", ""),
+                ("lqr", "pid"),
+                ("lqr", "flow"),
+                ("smc", "pid"),
+                ("smc", "flow")
+            ],
+            "{file}: passive once, then each law through each loop"
+        );
+        for row in &rows[1..] {
+            let loop_name = if row[2].is_empty() {
+                "pid"
+            } else {
+                row[2].as_str()
+            };
+            let single = csv_rows(
+                &alone
+                    .iter()
+                    .find(|(l, _)| *l == loop_name)
+                    .unwrap()
+                    .1
+                    .join(file),
+            );
+            assert_eq!(single[0][..2], rows[0][..2]);
+            assert_eq!(
+                single[0][2..],
+                rows[0][3..],
+                "{file}: the same columns after force_loop"
+            );
+            let same = single
+                .iter()
+                .find(|r| r[0] == row[0] && r[1] == row[1])
+                .unwrap_or_else(|| panic!("{file}: no {} row alone", row[1]));
+            assert_eq!(
+                same[2..],
+                row[3..],
+                "{file}: {} through {loop_name}",
+                row[1]
+            );
+        }
+    }
+    // the flow loop changes the numbers (else the test above proves nothing)
+    let compare = csv_rows(&both.join("compare.csv"));
+    assert_ne!(
+        compare[2][3..],
+        compare[3][3..],
+        "lqr through pid and through flow"
+    );
+    for name in ["compare-bump", "compare-bars", "compare-robust"] {
+        for l in ["pid", "flow"] {
+            assert!(
+                both.join(format!("{name}-{l}.png")).is_file(),
+                "{name}-{l}.png"
+            );
+        }
+        assert!(!both.join(format!("{name}.png")).exists(), "{name}.png");
+    }
+}
+
+/// `--force-loop` (one loop for every run) and `--force-loops` (several side by side) do not go
+/// together: bad input, exit 2, nothing written.
+#[test]
+fn force_loop_with_force_loops_is_bad_input() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    assert_cmd::Command::cargo_bin("susp")
+        .unwrap()
+        .args([
+            "compare",
+            "--force-loop",
+            "flow",
+            "--force-loops",
+            "pid,flow",
+            "--out",
+        ])
+        .arg(&out)
+        .assert()
+        .code(2)
+        .stderr(predicates::str::contains("--force-loops"));
+    assert!(!out.exists());
+    assert_cmd::Command::cargo_bin("susp")
+        .unwrap()
+        .args(["compare", "--force-loops", "pid,valve", "--out"])
+        .arg(&out)
+        .assert()
+        .code(2)
+        .stderr(predicates::str::contains("valve"));
+}

@@ -62,7 +62,7 @@ fn the_comparison_tables_are_what_compare_measures() {
     let cells = compare_runs(
         &config.controller_design(),
         &roads,
-        &kinds,
+        &kinds.map(susp::comparison::Entrant::plain),
         &|_| config.gains,
         &Default::default(),
     );
@@ -70,13 +70,13 @@ fn the_comparison_tables_are_what_compare_measures() {
     for road in RoadKind::ALL {
         let passive = cells
             .iter()
-            .find(|c| c.road == road && c.kind == ControllerKind::Passive)
+            .find(|c| c.road == road && c.entrant.kind == ControllerKind::Passive)
             .and_then(|c| c.outcome.as_ref().ok())
             .expect("passive settles");
         for kind in kinds {
             let m = cells
                 .iter()
-                .find(|c| c.road == road && c.kind == kind)
+                .find(|c| c.road == road && c.entrant.kind == kind)
                 .and_then(|c| c.outcome.as_ref().ok())
                 .unwrap_or_else(|| panic!("{kind} on {road} settles"));
             let mut row = format!("| {road} | {kind} |");

@@ -7,9 +7,8 @@ use serde_json::{Map, Value, json};
 
 use super::fmt_num;
 use crate::analysis::LimitDistance;
-use crate::comparison::{Comparison, Sweep};
+use crate::comparison::{Comparison, Entrant, Sweep};
 use crate::config::Config;
-use crate::control::ControllerKind;
 use crate::io::csv_out::format_number;
 use crate::metrics::{self, METRICS, Metrics};
 use crate::road::RoadKind;
@@ -48,18 +47,28 @@ pub const LIMIT_DEFINITION: &str = "distance to the H2 limit = 100 (a / a_min - 
 /// The two columns [`compare_csv`] adds after the metrics (random road only).
 pub const LIMIT_COLUMNS: [&str; 2] = ["h2_least_rms_accel_m_s2", "distance_to_h2_limit_percent"];
 
-/// `compare.csv`: one row per road and controller, `road,controller,`, every metric key, then
+/// `compare.csv`: one row per road and controller, `road,controller,` (then `force_loop,` when
+/// the comparison names its force loops; empty for passive), every metric key, then
 /// [`LIMIT_COLUMNS`] (filled on the random road where the limit was computed); the metric cells
 /// of a run that diverged are empty.
 pub fn compare_csv(comparison: &Comparison) -> String {
-    let mut text = String::from("road,controller");
+    let loops = comparison.names_force_loops();
+    let mut text = String::from(if loops {
+        "road,controller,force_loop"
+    } else {
+        "road,controller"
+    });
     for key in METRICS.iter().map(|i| i.key).chain(LIMIT_COLUMNS) {
         text.push(',');
         text.push_str(key);
     }
     text.push('\n');
     for c in &comparison.cells {
-        text.push_str(&format!("{},{}", c.road, c.kind));
+        text.push_str(&format!("{},{}", c.road, c.entrant.kind));
+        if loops {
+            text.push(',');
+            text.push_str(c.entrant.force_loop.map_or("", |l| l.name()));
+        }
         match &c.outcome {
             Ok(m) => {
                 for (_, v) in m.values() {
@@ -69,7 +78,7 @@ pub fn compare_csv(comparison: &Comparison) -> String {
             }
             Err(_) => text.push_str(&",".repeat(METRICS.len())),
         }
-        let distance = limit_distance(comparison, c.road, c.kind);
+        let distance = limit_distance(comparison, c.road, c.entrant);
         for v in [
             distance.map(|d| d.least_rms_accel_m_s2()),
             distance.map(|d| d.distance_percent()),
@@ -84,18 +93,29 @@ pub fn compare_csv(comparison: &Comparison) -> String {
     text
 }
 
-/// `robust.csv`: one row per road and controller: the number of draws, the fraction of finite
-/// runs, then for every metric key its 5th percentile, median and 95th percentile over the finite
-/// runs (`<key>_p5,<key>_median,<key>_p95`; empty when no run stayed finite).
-pub fn robust_csv(cells: &[RobustCell]) -> String {
-    let mut text = String::from("road,controller,runs,finite_fraction");
+/// `robust.csv`: one row per road and controller (and force loop, as in [`compare_csv`]): the
+/// number of draws, the fraction of finite runs, then for every metric key its 5th percentile,
+/// median and 95th percentile over the finite runs (`<key>_p5,<key>_median,<key>_p95`; empty
+/// when no run stayed finite).
+pub fn robust_csv(cells: &[(Entrant, RobustCell)]) -> String {
+    let loops = cells.iter().any(|(e, _)| e.force_loop.is_some());
+    let mut text = String::from(if loops {
+        "road,controller,force_loop,runs,finite_fraction"
+    } else {
+        "road,controller,runs,finite_fraction"
+    });
     for key in metrics::keys() {
         text.push_str(&format!(",{key}_p5,{key}_median,{key}_p95"));
     }
     text.push('\n');
-    for c in cells {
+    for (e, c) in cells {
         let s = c.summary();
-        text.push_str(&format!("{},{},{},", c.road, c.kind, s.runs));
+        text.push_str(&format!("{},{},", c.road, e.kind));
+        if loops {
+            text.push_str(e.force_loop.map_or("", |l| l.name()));
+            text.push(',');
+        }
+        text.push_str(&format!("{},", s.runs));
         format_number(&mut text, s.finite_fraction);
         for (_, q) in &s.metrics {
             for v in [q.p5, q.median, q.p95] {
@@ -114,19 +134,19 @@ pub fn robust_csv(cells: &[RobustCell]) -> String {
 fn limit_distance(
     comparison: &Comparison,
     road: RoadKind,
-    kind: ControllerKind,
+    entrant: Entrant,
 ) -> Option<&LimitDistance> {
     if road != RoadKind::Random {
         return None;
     }
-    comparison.limit_row(kind)?.distance.as_ref().ok()
+    comparison.limit_row(entrant)?.distance.as_ref().ok()
 }
 
 /// How a limit row prints one controller's distance.
 type LimitCell = fn(&LimitDistance) -> String;
 
 /// The two limit rows of the random road's table and the definition under it.
-fn limit_markdown(comparison: &Comparison, kinds: &[ControllerKind]) -> String {
+fn limit_markdown(comparison: &Comparison, entrants: &[Entrant]) -> String {
     let column = match &comparison.limit {
         None => return String::new(),
         Some(Err(e)) => return format!("\nH2 limit not computed: {e}.\n"),
@@ -143,8 +163,8 @@ fn limit_markdown(comparison: &Comparison, kinds: &[ControllerKind]) -> String {
     ];
     for (key, unit, cell) in rows {
         md.push_str(&format!("| {key} | {unit} |"));
-        for &k in kinds {
-            let text = match column.iter().find(|r| r.kind == k).map(|r| &r.distance) {
+        for &e in entrants {
+            let text = match column.iter().find(|r| r.entrant == e).map(|r| &r.distance) {
                 None => "-".to_string(),
                 Some(Err(_)) => "infeasible".to_string(),
                 Some(Ok(d)) => cell(d),
@@ -170,7 +190,7 @@ pub fn compare_markdown(
     warnings: &[String],
     gains_note: Option<&str>,
 ) -> String {
-    let (roads, kinds) = (&comparison.roads, &comparison.kinds);
+    let (roads, entrants) = (&comparison.roads, &comparison.entrants);
     let mut md = String::from("# Controller comparison\n\n");
     md.push_str(
         "Each active cell: value (improvement over passive in %, positive = lower than passive).\n",
@@ -184,23 +204,23 @@ pub fn compare_markdown(
             "\n## {road} road ({} s, dt = {} s, Ts = {} s)\n\n| metric | unit |",
             timing.duration_s, timing.dt_s, timing.ts_s
         ));
-        for k in kinds {
-            md.push_str(&format!(" {k} |"));
+        for e in entrants {
+            md.push_str(&format!(" {e} |"));
         }
         md.push_str("\n|---|---|");
-        md.push_str(&"---:|".repeat(kinds.len()));
+        md.push_str(&"---:|".repeat(entrants.len()));
         md.push('\n');
         let passive = comparison.passive(road);
         for info in &METRICS {
             md.push_str(&format!("| {} | {} |", info.key, info.unit));
-            for &k in kinds.iter() {
-                let text = match comparison.cell(road, k).map(|c| &c.outcome) {
+            for &e in entrants.iter() {
+                let text = match comparison.cell(road, e).map(|c| &c.outcome) {
                     None => "-".to_string(),
                     Some(Err(d)) => diverged_cell(d),
                     Some(Ok(m)) => {
                         let v = (info.get)(m);
                         let improvement = passive
-                            .filter(|_| k.is_active())
+                            .filter(|_| e.kind.is_active())
                             .and_then(|p| info.improvement_percent((info.get)(p), v));
                         match improvement {
                             Some(p) => format!("{} ({p:+.1}%)", fmt_num(v)),
@@ -213,7 +233,7 @@ pub fn compare_markdown(
             md.push('\n');
         }
         if road == RoadKind::Random {
-            md.push_str(&limit_markdown(comparison, kinds));
+            md.push_str(&limit_markdown(comparison, entrants));
         }
     }
     let diverged: Vec<String> = comparison
@@ -243,12 +263,12 @@ pub fn compare_markdown(
          measures passive is 0, so no improvement is given.\n",
     );
     if let Some(s) = &comparison.sweep {
-        md.push_str(&robust_markdown(roads, kinds, s));
+        md.push_str(&robust_markdown(roads, entrants, s));
     }
     md
 }
 
-fn robust_markdown(roads: &[RoadKind], kinds: &[ControllerKind], sweep: &Sweep) -> String {
+fn robust_markdown(roads: &[RoadKind], entrants: &[Entrant], sweep: &Sweep) -> String {
     let mut md = format!(
         "\n## Robustness to plant uncertainty\n\n{} plants, each of {} uniform within ±{}% of nominal \
          (seed {}); the same plants for every controller and road. The controller keeps the \
@@ -270,12 +290,16 @@ fn robust_markdown(roads: &[RoadKind], kinds: &[ControllerKind], sweep: &Sweep) 
         md.push_str("\n|---|---:|");
         md.push_str(&"---:|".repeat(MAIN_METRICS.len()));
         md.push('\n');
-        for &k in kinds {
-            let Some(c) = sweep.cells.iter().find(|c| c.road == road && c.kind == k) else {
+        for &e in entrants {
+            let Some((_, c)) = sweep
+                .cells
+                .iter()
+                .find(|(ce, c)| c.road == road && *ce == e)
+            else {
                 continue;
             };
             let s = c.summary();
-            md.push_str(&format!("| {k} | {:.0}% |", 100.0 * s.finite_fraction));
+            md.push_str(&format!("| {e} | {:.0}% |", 100.0 * s.finite_fraction));
             for (key, _) in MAIN_METRICS {
                 let text = match s.metrics.iter().find(|m| m.0.key == key) {
                     Some((_, q)) if q.median.is_finite() => format!(
@@ -294,6 +318,14 @@ fn robust_markdown(roads: &[RoadKind], kinds: &[ControllerKind], sweep: &Sweep) 
     md
 }
 
+/// `value` (an object) with the entrant's `"force_loop"` when it names one.
+fn with_force_loop(mut value: Value, entrant: Entrant) -> Value {
+    if let (Value::Object(map), Some(force_loop)) = (&mut value, entrant.force_loop) {
+        map.insert("force_loop".into(), json!(force_loop.name()));
+    }
+    value
+}
+
 pub fn compare_json(
     comparison: &Comparison,
     warnings: &[String],
@@ -301,7 +333,7 @@ pub fn compare_json(
     threads: usize,
     written: &[PathBuf],
 ) -> Value {
-    let (roads, kinds, cells) = (&comparison.roads, &comparison.kinds, &comparison.cells);
+    let (roads, entrants, cells) = (&comparison.roads, &comparison.entrants, &comparison.cells);
     let runs: Vec<Value> = cells
         .iter()
         .map(|c| {
@@ -309,7 +341,7 @@ pub fn compare_json(
                 Ok(m) => {
                     let improvement = comparison
                         .passive(c.road)
-                        .filter(|_| c.kind.is_active())
+                        .filter(|_| c.entrant.kind.is_active())
                         .map(|p| improvement_json(p, m));
                     (json!(m), json!(improvement), Value::Null)
                 }
@@ -326,7 +358,7 @@ pub fn compare_json(
                 ),
             };
             let h2_limit = if c.road == RoadKind::Random {
-                comparison.limit_row(c.kind).map(|r| match &r.distance {
+                comparison.limit_row(c.entrant).map(|r| match &r.distance {
                     Ok(d) => json!({
                         "least_rms_accel_m_s2": d.least_rms_accel_m_s2(),
                         "distance_percent": d.distance_percent(),
@@ -338,34 +370,40 @@ pub fn compare_json(
             } else {
                 None
             };
-            json!({
-                "road": c.road.name(),
-                "controller": c.kind.name(),
-                "metrics": metrics,
-                "improvement_over_passive_percent": improvement,
-                "h2_limit": h2_limit,
-                "diverged": diverged,
-            })
+            with_force_loop(
+                json!({
+                    "road": c.road.name(),
+                    "controller": c.entrant.kind.name(),
+                    "metrics": metrics,
+                    "improvement_over_passive_percent": improvement,
+                    "h2_limit": h2_limit,
+                    "diverged": diverged,
+                }),
+                c.entrant,
+            )
         })
         .collect();
     let robustness = comparison.sweep.as_ref().map(|s| {
         let results: Vec<Value> = s
             .cells
             .iter()
-            .map(|c| {
+            .map(|(e, c)| {
                 let summary = c.summary();
                 let metrics: Map<_, _> = summary
                     .metrics
                     .iter()
                     .map(|(info, q)| (info.key.to_string(), json!(q)))
                     .collect();
-                json!({
-                    "road": c.road.name(),
-                    "controller": c.kind.name(),
-                    "runs": summary.runs,
-                    "finite_fraction": summary.finite_fraction,
-                    "metrics": metrics,
-                })
+                with_force_loop(
+                    json!({
+                        "road": c.road.name(),
+                        "controller": e.kind.name(),
+                        "runs": summary.runs,
+                        "finite_fraction": summary.finite_fraction,
+                        "metrics": metrics,
+                    }),
+                    *e,
+                )
             })
             .collect();
         json!({
@@ -379,7 +417,7 @@ pub fn compare_json(
     });
     json!({
         "roads": roads.iter().map(|r| r.name()).collect::<Vec<_>>(),
-        "controllers": kinds.iter().map(|k| k.name()).collect::<Vec<_>>(),
+        "controllers": entrants.iter().map(|e| e.to_string()).collect::<Vec<_>>(),
         "gains_file": gains_file.map(|p| p.display().to_string()),
         "threads": threads,
         "runs": runs,
@@ -398,6 +436,7 @@ pub fn compare_json(
 mod tests {
     use super::*;
     use crate::comparison::Cell;
+    use crate::control::ControllerKind;
     use crate::model::StateVar;
     use crate::sim::trace::Trace;
 
@@ -423,13 +462,13 @@ mod tests {
         };
         let cells = vec![Cell {
             road: RoadKind::Bump,
-            kind: ControllerKind::Smc,
+            entrant: Entrant::plain(ControllerKind::Smc),
             outcome: Err(d),
             trace: Trace::new(10, 10),
         }];
         let comparison = Comparison {
             roads: vec![RoadKind::Bump],
-            kinds: vec![ControllerKind::Smc],
+            entrants: vec![Entrant::plain(ControllerKind::Smc)],
             cells,
             sweep: None,
             limit: None,
