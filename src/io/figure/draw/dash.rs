@@ -30,13 +30,59 @@ impl<C, DB: DrawingBackend> Drawable<DB> for StyledPath<C> {
         backend: &mut DB,
         _: (u32, u32),
     ) -> Result<(), DrawingErrorKind<DB::ErrorType>> {
-        let stroke = ShapeStyle::from(self.style.color).stroke_width(self.style.width_px);
+        let width = self.style.width_px;
+        let stroke = ShapeStyle::from(self.style.color).stroke_width(width);
         let points: Vec<BackendCoord> = pos.collect();
         for run in dash_runs(&points, self.style.dash.0) {
-            backend.draw_path(run, &stroke)?;
+            if width <= 1 {
+                backend.draw_path(run, &stroke)?;
+                continue;
+            }
+            let (pieces, turns) = split_at_sharp_turns(&run);
+            for piece in pieces {
+                backend.draw_path(piece, &stroke)?;
+            }
+            let join = ShapeStyle::from(self.style.color).filled();
+            for turn in turns {
+                backend.draw_circle(turn, width.div_ceil(2), &join, true)?;
+            }
         }
         Ok(())
     }
+}
+
+/// The pieces of a polyline between its sharp turns (more than a right angle), each turning
+/// vertex ending one piece and starting the next, and those vertices. plotters outlines a thick
+/// polyline by offsetting its segments and joining the offsets where they meet; on the inner
+/// side of a turn sharper than a right angle they meet far beyond both segments, so a
+/// chattering curve (a reversal every pixel) would be drawn with spikes that no sample has. The
+/// pieces are drawn apart and meet at a round join instead.
+pub(in crate::io::figure) fn split_at_sharp_turns(
+    points: &[BackendCoord],
+) -> (Vec<Vec<BackendCoord>>, Vec<BackendCoord>) {
+    let mut pieces = Vec::new();
+    let mut turns = Vec::new();
+    let mut piece: Vec<BackendCoord> = Vec::new();
+    // the direction of the last segment of non-zero length
+    let mut last: Option<(i64, i64)> = None;
+    for &p in points {
+        if let Some(&q) = piece.last() {
+            let d = (i64::from(p.0 - q.0), i64::from(p.1 - q.1));
+            if d == (0, 0) {
+                continue;
+            }
+            if let Some(l) = last
+                && l.0 * d.0 + l.1 * d.1 < 0
+            {
+                pieces.push(std::mem::replace(&mut piece, vec![q]));
+                turns.push(q);
+            }
+            last = Some(d);
+        }
+        piece.push(p);
+    }
+    pieces.push(piece);
+    (pieces, turns)
 }
 
 /// The "on" pieces of a polyline under a dash pattern (alternating on/off lengths [px]); the

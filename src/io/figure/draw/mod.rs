@@ -62,4 +62,58 @@ mod tests {
         let (lo, hi) = padded_range([2.0].into_iter(), 0.1);
         assert!((lo - 1.8).abs() < 1e-12 && (hi - 2.2).abs() < 1e-12);
     }
+
+    #[test]
+    fn sharp_turns_split_the_path_and_gentle_ones_do_not() {
+        let (pieces, turns) = split_at_sharp_turns(&[(0, 0), (10, 0), (20, 5), (20, 5), (10, 6)]);
+        assert_eq!(
+            pieces,
+            vec![vec![(0, 0), (10, 0), (20, 5)], vec![(20, 5), (10, 6)]]
+        );
+        assert_eq!(turns, vec![(20, 5)]);
+        // a right angle is not sharp
+        let (pieces, turns) = split_at_sharp_turns(&[(0, 0), (10, 0), (10, 10)]);
+        assert_eq!((pieces.len(), turns.len()), (1, 0));
+    }
+
+    /// The painted rows of a thick zigzag between y = 40 and y = 60 (a reversal every 2 px, as
+    /// a chattering curve), drawn by `draw`.
+    fn painted_rows(draw: impl Fn(&mut BitMapBackend, &[BackendCoord])) -> (u32, u32) {
+        let (w, h) = (200u32, 100u32);
+        let mut rgb = vec![255u8; (w * h * 3) as usize];
+        let zigzag: Vec<BackendCoord> = (0..80)
+            .map(|i| (20 + 2 * i, if i % 2 == 0 { 40 } else { 60 }))
+            .collect();
+        {
+            let mut backend = BitMapBackend::with_buffer(&mut rgb, (w, h));
+            draw(&mut backend, &zigzag);
+            backend.present().unwrap();
+        }
+        let rows: Vec<u32> = (0..h)
+            .filter(|y| (0..w).any(|x| rgb[((y * w + x) * 3) as usize] != 255))
+            .collect();
+        (rows[0], *rows.last().unwrap())
+    }
+
+    #[test]
+    fn a_thick_chattering_curve_stays_within_its_samples_and_half_its_width() {
+        let style = SeriesStyle {
+            color: BLACK,
+            width_px: 6,
+            dash: super::super::style::Dash(&[]),
+        };
+        let (top, bottom) = painted_rows(|backend, points| {
+            StyledPath::new(points.to_vec(), style)
+                .draw(points.iter().copied(), backend, (200, 100))
+                .unwrap();
+        });
+        assert!(top >= 40 - 4 && bottom <= 60 + 4, "rows {top}..{bottom}");
+        // plotters' own thick path has the spikes this avoids (so the check above can fail)
+        let (top, bottom) = painted_rows(|backend, points| {
+            backend
+                .draw_path(points.to_vec(), &ShapeStyle::from(BLACK).stroke_width(6))
+                .unwrap();
+        });
+        assert!(top < 40 - 4 || bottom > 60 + 4, "rows {top}..{bottom}");
+    }
 }
