@@ -103,12 +103,8 @@ pub fn run(args: &LimitArgs) -> anyhow::Result<()> {
 }
 
 fn load(args: &LimitArgs) -> anyhow::Result<Config> {
-    let overrides = Overrides {
-        dt_s: args.common.dt,
-        ts_s: args.common.ts,
-        duration_s: args.common.duration,
-        ..Overrides::default()
-    };
+    let mut overrides = Overrides::default();
+    args.common.apply_to(&mut overrides);
     let mut edits = overrides.edits();
     if let Some(kind) = &args.actuator {
         edits.push(Edit::new("actuator.kind", kind.as_str(), "--actuator"));

@@ -154,16 +154,24 @@ fn is_broken_pipe(e: &anyhow::Error) -> bool {
     })
 }
 
+impl CommonArgs {
+    /// Writes the flags every subcommand takes (`--dt`, `--ts`, `--duration`, `--force-loop`)
+    /// into `overrides`, so no subcommand can forget one.
+    pub fn apply_to(&self, overrides: &mut Overrides) {
+        overrides.dt_s = self.dt;
+        overrides.ts_s = self.ts;
+        overrides.duration_s = self.duration;
+        overrides.force_loop = self.force_loop.clone();
+    }
+}
+
 /// Loads the configuration and the gains (`--gains` replaces `[gains]`).
 pub fn load_config(
     common: &CommonArgs,
     mut overrides: Overrides,
     gains_file: Option<&std::path::Path>,
 ) -> anyhow::Result<(Config, Gains)> {
-    overrides.dt_s = common.dt;
-    overrides.ts_s = common.ts;
-    overrides.duration_s = common.duration;
-    overrides.force_loop = common.force_loop.clone();
+    common.apply_to(&mut overrides);
     let config = config::load(common.config.as_deref(), &overrides.edits());
     if let Ok(config) = &config {
         for w in config.profile.iter().flat_map(|p| &p.warnings) {

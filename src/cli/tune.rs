@@ -24,6 +24,7 @@ use super::output::{emit, note};
 use super::{CommonArgs, InputError, Interrupted, Overrides, RunFailed, SeedKey, prepare_out_dir};
 use crate::batch::Isa;
 use crate::config::{self, Config, Edit};
+use crate::control::force_loop::ForceLoopKind;
 use crate::control::gains::TUNED_NAMES;
 use crate::control::{ControllerKind, Gains};
 use crate::files::atomic;
@@ -118,7 +119,11 @@ pub fn run(args: &TuneArgs) -> anyhow::Result<()> {
 
     let roads: Vec<&str> = config.tune.roads.iter().map(|r| r.name()).collect();
     note!(
-        "tuning fstsmc on {} ({} plant{} each) with ABC: colony {}, {} cycle{}, seed {}, {} thread{}, {} lane{}",
+        "tuning fstsmc{} on {} ({} plant{} each) with ABC: colony {}, {} cycle{}, seed {}, {} thread{}, {} lane{}",
+        match config.force_loop.kind {
+            ForceLoopKind::Pid => String::new(),
+            other => format!(" through the {} force loop", other.name()),
+        },
         roads.join(" + "),
         problem.plants().len(),
         if problem.plants().len() == 1 { "" } else { "s" },
@@ -160,7 +165,14 @@ pub fn run(args: &TuneArgs) -> anyhow::Result<()> {
     let gains_path = out.join("gains.toml");
     written.push(atomic::write_bytes(
         &gains_path,
-        gains_toml(best, result, &config.tune.roads, settings.seed).as_bytes(),
+        gains_toml(
+            best,
+            result,
+            &config.tune.roads,
+            settings.seed,
+            config.force_loop.kind,
+        )
+        .as_bytes(),
     )?);
     written.push(atomic::write_bytes(
         &out.join("history.csv"),
@@ -293,9 +305,7 @@ pub fn run(args: &TuneArgs) -> anyhow::Result<()> {
 /// The configuration with the flags of `tune` written into it (`--robust`, `--pareto` besides
 /// the common ones), and the gains (`--gains` replaces `[gains]`).
 fn load_tune_config(args: &TuneArgs, mut overrides: Overrides) -> anyhow::Result<(Config, Gains)> {
-    overrides.dt_s = args.common.dt;
-    overrides.ts_s = args.common.ts;
-    overrides.duration_s = args.common.duration;
+    args.common.apply_to(&mut overrides);
     let mut edits = overrides.edits();
     if let Some(n) = args.robust {
         edits.push(Edit::new(

@@ -673,7 +673,13 @@ fn the_library_tune_writes_what_the_cli_writes() {
     let out = dir.path().join("text");
     assert_eq!(
         std::fs::read_to_string(out.join("gains.toml")).unwrap(),
-        gains_toml(&tuned.best, &tuned.search, &config.tune.roads, seed)
+        gains_toml(
+            &tuned.best,
+            &tuned.search,
+            &config.tune.roads,
+            seed,
+            config.force_loop.kind
+        )
     );
     assert_eq!(
         std::fs::read_to_string(out.join("history.csv")).unwrap(),

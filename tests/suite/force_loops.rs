@@ -403,3 +403,77 @@ fn force_loop_with_force_loops_is_bad_input() {
         .code(2)
         .stderr(predicates::str::contains("valve"));
 }
+
+/// `--force-loop` reaches every subcommand that runs the hydraulic actuator: `tune` tunes
+/// through it (and its gains file says so) and `limit` measures its `--controllers` through it.
+#[test]
+fn tune_and_limit_run_through_the_force_loop_asked_for() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = |args: &[&str], name: &str| {
+        let out = dir.path().join(name);
+        let output = assert_cmd::Command::cargo_bin("susp")
+            .unwrap()
+            .args(args)
+            .arg("--out")
+            .arg(&out)
+            .output()
+            .unwrap();
+        assert!(
+            output.status.success(),
+            "{args:?}: {}",
+            String::from_utf8_lossy(&output.stderr)
+        );
+        (out, String::from_utf8(output.stdout).unwrap())
+    };
+    let tune = [
+        "tune",
+        "--road",
+        "bump",
+        "--cycles",
+        "1",
+        "--colony",
+        "4",
+        "--duration",
+        "0.5",
+    ];
+    let (pid, _) = run(&tune, "tune-pid");
+    let (flow, _) = run(
+        &[&tune[..], &["--force-loop", "flow"]].concat(),
+        "tune-flow",
+    );
+    let gains = |dir: &std::path::Path| std::fs::read_to_string(dir.join("gains.toml")).unwrap();
+    assert!(!gains(&pid).contains("force loop"), "{}", gains(&pid));
+    assert!(
+        gains(&flow).contains("tuned through the `flow` force loop"),
+        "{}",
+        gains(&flow)
+    );
+    let cost = |text: String| {
+        text.lines()
+            .find(|l| l.starts_with("# roads:"))
+            .unwrap()
+            .split("cost ")
+            .nth(1)
+            .unwrap()
+            .to_string()
+    };
+    assert_ne!(
+        cost(gains(&pid)),
+        cost(gains(&flow)),
+        "the search ran through another loop"
+    );
+
+    let limit = ["limit", "--controllers", "lqr", "--points", "3"];
+    let (_, through_pid) = run(&limit, "limit-pid");
+    let (_, through_flow) = run(
+        &[&limit[..], &["--force-loop", "flow"]].concat(),
+        "limit-flow",
+    );
+    let lqr_row = |text: &str| {
+        text.lines()
+            .find(|l| l.contains("lqr"))
+            .unwrap()
+            .to_string()
+    };
+    assert_ne!(lqr_row(&through_pid), lqr_row(&through_flow));
+}

@@ -3,6 +3,7 @@
 
 use super::{align, fmt_num};
 use crate::control::Gains;
+use crate::control::force_loop::ForceLoopKind;
 use crate::control::gains::TUNED_NAMES;
 use crate::io::csv_out::format_number;
 use crate::road::RoadKind;
@@ -10,7 +11,15 @@ use crate::tune::abc::{AbcResult, CycleRecord};
 use crate::tune::summary::Summary;
 
 /// The gains file: the eight tuned keys at the top level, as `simulate --gains` reads them.
-pub fn gains_toml(best: &Gains, result: &AbcResult, roads: &[RoadKind], seed: u64) -> String {
+/// A model-based `force_loop` (not the paper's PID) is named in a comment: the gains were tuned
+/// through it and mean something only through it.
+pub fn gains_toml(
+    best: &Gains,
+    result: &AbcResult,
+    roads: &[RoadKind],
+    seed: u64,
+    force_loop: ForceLoopKind,
+) -> String {
     let mut text = String::from(
         "# FSTSMC gains found by `susp tune` (read them with `susp simulate --gains FILE`)\n",
     );
@@ -27,6 +36,13 @@ pub fn gains_toml(best: &Gains, result: &AbcResult, roads: &[RoadKind], seed: u6
             ""
         }
     ));
+    if force_loop != ForceLoopKind::Pid {
+        text.push_str(&format!(
+            "# tuned through the `{}` force loop: run them with `[force_loop] kind = \"{}\"`\n",
+            force_loop.name(),
+            force_loop.name()
+        ));
+    }
     if !result.is_feasible() {
         text.push_str(&format!(
             "# INFEASIBLE: no candidate met every constraint; the least-violating gains (violation {:e})\n",
