@@ -29,10 +29,9 @@
 //!
 //! Eight lanes on AVX2 ([`Isa::Avx2x8`]) hold each value in two ymm registers: every
 //! instruction then has an independent twin, which hides the latency of the step's long
-//! dependency chains (RK4's four stages, the square roots and divisions of the orifice flow).
-//! Measured on the project's AMD EPYC (Zen 3) machine, that gives 1.24x the runs per second
-//! of four lanes in one register each, and 16 lanes (four registers, an experiment) fell to
-//! 0.64x of eight: the registers run out and the state spills.
+//! dependency chains (RK4's four stages, the square roots and divisions of the orifice flow);
+//! more lanes than registers spill the state. The measured rates are in the guide's Speed page
+//! (`docs/speed.md`).
 //!
 //! A lane that diverges stops its own run: its [`Divergence`] (step, time, state, bound) is
 //! the scalar run's, its lane is parked at rest, and the other lanes go on.
@@ -186,11 +185,9 @@ impl Isa {
         }
     }
 
-    /// The default kernel: the fastest available one as measured (`cargo bench --bench
-    /// batch`). Eight AVX2 lanes go first: on this project's Zen 3 machine they run 1.24x
-    /// four, and on the Zen 4 machine of an earlier session four AVX2 lanes beat eight
-    /// AVX-512 ones (490 against 440 runs/s: Zen 4 splits a zmm operation into two ymm
-    /// halves). Every kernel gives the same bits.
+    /// The default kernel: the first this CPU has of eight AVX2 lanes, AVX-512, four AVX2
+    /// lanes and NEON, the order of the measured rates (`cargo bench --bench batch`; figures
+    /// in `docs/speed.md`). Every kernel gives the same bits.
     pub fn detect() -> Self {
         [Isa::Avx2x8, Isa::Avx512, Isa::Avx2, Isa::Neon]
             .into_iter()
