@@ -9,9 +9,13 @@
 //! - [`limit`]: stationary RMS values of passive and LQR on the w = 2 road (white road
 //!   velocity), the LQR front over a weight grid, and the least RMS acceleration under RMS
 //!   bounds on tyre load and deflection.
+//! - [`hydraulic`]: the same limit for the quarter car with the electro-hydraulic actuator
+//!   linearized at rest (six states, the valve command as input), under a third bound on the
+//!   RMS valve command.
 //! - [`response`]: the stepped-sine dwell (ramped sine road, settling, single-bin DFT).
 
 pub mod distance;
+pub mod hydraulic;
 pub mod limit;
 pub mod linear;
 pub mod lqr;
@@ -20,6 +24,7 @@ pub mod response;
 pub mod riccati;
 
 pub use distance::{LimitDistance, distance_to_limit, measured_rms};
+pub use hydraulic::{HydraulicBounds, HydraulicH2Problem, HydraulicLimitPoint, HydraulicPoint};
 pub use limit::{FrontPoint, H2Problem, LimitPoint, RmsBounds, StationaryRms};
 pub use linear::{FrequencyResponse, Gain, LinearQuarterCar, passive_frequency_response};
 pub use lqr::{LqrDesign, LqrWeights, lqr_design};
@@ -91,5 +96,20 @@ pub enum AnalysisError {
         deflection_m: f64,
         /// The largest weight searched.
         rho_max: f64,
+    },
+    /// No controller of the linearized hydraulic plant meets the three RMS bounds.
+    #[error(
+        "H2 limit of the hydraulic plant: no controller keeps RMS tyre load ratio <= \
+         {tyre_load_ratio}, RMS deflection <= {deflection_m} m and RMS valve command <= \
+         {valve_v} V together (the valve cannot pass the flow those bounds need; raise the \
+         valve bound)"
+    )]
+    InfeasibleValveBound {
+        /// The RMS tyre load ratio bound [-].
+        tyre_load_ratio: f64,
+        /// The RMS deflection bound [m].
+        deflection_m: f64,
+        /// The RMS valve command bound [V].
+        valve_v: f64,
     },
 }

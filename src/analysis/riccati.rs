@@ -21,10 +21,29 @@
 //! decreases monotonically to the stabilizing solution and converges quadratically near it. For
 //! the quarter car `K_0 = 0` (the passive car) is stabilizing. Each Lyapunov equation is solved
 //! in Kronecker form ([`super::lyapunov`]).
+//!
+//! # Start: the matrix sign function
+//! Newton-Kleinman is only as good as its start: from a lightly damped open loop (the hydraulic
+//! car with its valve closed, damping 6e-4) and a cheap control, the first step's cost `P_0` is
+//! huge and `K_1` puts a pole at -1e10 1/s, where the Kronecker solves lose every digit.
+//! [`Care::solve_by_sign_function`] starts instead from the matrix sign function of the
+//! Hamiltonian `H = [[A', -G], [-Q', -A'^T]]` (`A' = A - B R^-1 N^T`, `G = B R^-1 B^T`,
+//! `Q' = Q - N R^-1 N^T`), by Newton's iteration `Z <- (Z / c + c Z^-1) / 2` with the
+//! determinant scaling `c = |det Z|^(1/2n)` (Roberts 1971, Int. J. Control 32(4), 1980;
+//! Byers 1987, Linear Algebra Appl. 85). Its stable invariant subspace `Im [I; P]` is the kernel
+//! of `sign(H) + I`, so `[W12; W22 + I] P = -[W11 + I; W21]` (least squares, Gardiner & Laub
+//! 1986, Int. J. Control 44(3)); a few Newton-Kleinman steps from that gain restore the digits the
+//! sign iteration loses.
 
 use super::AnalysisError;
 use super::lyapunov::{solve_lyapunov, spectral_abscissa};
 use nalgebra::DMatrix;
+
+/// Sign-function steps before giving up (quadratic convergence with scaling needs about 10).
+const MAX_SIGN_ITERATIONS: usize = 100;
+/// The sign iteration stops when the relative change of `Z` in one step is below this (Newton-
+/// Kleinman refines the rest).
+const SIGN_TOL: f64 = 1e-10;
 
 /// Newton steps before giving up (quadratic convergence needs about 10 from the passive car).
 const MAX_ITERATIONS: usize = 100;
@@ -110,6 +129,75 @@ impl Care {
             iterations: MAX_ITERATIONS,
             residual_rel: care_residual(self, &p),
         })
+    }
+
+    /// Solves from the matrix sign function of the Hamiltonian, refined by Newton-Kleinman from
+    /// its gain (module doc); needs no stabilizing initial gain.
+    ///
+    /// # Errors
+    /// [`AnalysisError::SingularInputWeight`]; [`AnalysisError::RiccatiNoConvergence`] when the
+    /// Hamiltonian has eigenvalues on the imaginary axis (no stabilizing solution) or the
+    /// iteration does not settle; the errors of [`Self::solve_from`] in the refinement.
+    pub fn solve_by_sign_function(&self) -> Result<CareSolution, AnalysisError> {
+        let n = self.a.nrows();
+        let r_inv = self
+            .r
+            .clone()
+            .try_inverse()
+            .ok_or(AnalysisError::SingularInputWeight)?;
+        let nt = self.n.transpose();
+        let a = &self.a - &self.b * &r_inv * &nt;
+        let g = &self.b * &r_inv * self.b.transpose();
+        let q = &self.q - &self.n * &r_inv * &nt;
+        let mut z = DMatrix::zeros(2 * n, 2 * n);
+        z.view_mut((0, 0), (n, n)).copy_from(&a);
+        z.view_mut((0, n), (n, n)).copy_from(&(-g));
+        z.view_mut((n, 0), (n, n)).copy_from(&(-q));
+        z.view_mut((n, n), (n, n)).copy_from(&(-a.transpose()));
+        let no_convergence = |iterations| AnalysisError::RiccatiNoConvergence {
+            iterations,
+            residual_rel: f64::NAN,
+        };
+        let mut settled = false;
+        for _ in 0..MAX_SIGN_ITERATIONS {
+            let lu = z.clone().lu();
+            let ln_det: f64 = lu.u().diagonal().iter().map(|d| d.abs().ln()).sum();
+            let inv = lu
+                .try_inverse()
+                .ok_or_else(|| no_convergence(MAX_SIGN_ITERATIONS))?;
+            let c = (ln_det / (2 * n) as f64).exp();
+            let next = (&z / c + inv * c) * 0.5;
+            let change = (&next - &z).norm() / next.norm();
+            z = next;
+            if !change.is_finite() {
+                return Err(no_convergence(MAX_SIGN_ITERATIONS));
+            }
+            if change < SIGN_TOL {
+                settled = true;
+                break;
+            }
+        }
+        if !settled {
+            return Err(no_convergence(MAX_SIGN_ITERATIONS));
+        }
+        let eye = DMatrix::<f64>::identity(n, n);
+        let mut m = DMatrix::zeros(2 * n, n);
+        m.view_mut((0, 0), (n, n))
+            .copy_from(&z.view((0, n), (n, n)));
+        m.view_mut((n, 0), (n, n))
+            .copy_from(&(z.view((n, n), (n, n)) + &eye));
+        let mut rhs = DMatrix::zeros(2 * n, n);
+        rhs.view_mut((0, 0), (n, n))
+            .copy_from(&(-(z.view((0, 0), (n, n)) + &eye)));
+        rhs.view_mut((n, 0), (n, n))
+            .copy_from(&(-z.view((n, 0), (n, n))));
+        let p = m
+            .svd(true, true)
+            .solve(&rhs, 0.0)
+            .map_err(|_| no_convergence(MAX_SIGN_ITERATIONS))?;
+        let p = (&p + p.transpose()) * 0.5;
+        let k0 = &r_inv * (self.b.transpose() * &p + nt);
+        self.solve_from(&k0)
     }
 
     fn finish(&self, p: DMatrix<f64>, k: DMatrix<f64>, iterations: usize) -> CareSolution {
@@ -200,5 +288,45 @@ mod tests {
         assert!((&sol.p - m(2, 2, &[s2, 1.0, 1.0, s2])).norm() < 1e-13);
         let e = care.solve_from(&m(1, 2, &[0.0, 0.0])).unwrap_err();
         assert!(matches!(e, AnalysisError::NotStabilizing { .. }), "{e}");
+    }
+
+    #[test]
+    fn sign_function_needs_no_stabilizing_start_and_agrees_with_newton_kleinman() {
+        // the double integrator is marginal, so Newton-Kleinman cannot start from 0; the sign
+        // function reaches the closed form of Anderson & Moore's example 3.3-1 without a K0
+        let care = Care {
+            a: m(2, 2, &[0.0, 1.0, 0.0, 0.0]),
+            b: m(2, 1, &[0.0, 1.0]),
+            q: m(2, 2, &[1.0, 0.0, 0.0, 0.0]),
+            r: m(1, 1, &[1.0]),
+            n: m(2, 1, &[0.0, 0.0]),
+        };
+        let sol = care.solve_by_sign_function().unwrap();
+        let s2 = 2f64.sqrt();
+        assert!((&sol.k - m(1, 2, &[1.0, s2])).norm() < 1e-13);
+        // with a cross term and an unstable A: the scalar closed form
+        let (a, b, q, r, n) = (0.7, 2.0, 3.0, 0.5, 0.4);
+        let scalar = Care {
+            a: m(1, 1, &[a]),
+            b: m(1, 1, &[b]),
+            q: m(1, 1, &[q]),
+            r: m(1, 1, &[r]),
+            n: m(1, 1, &[n]),
+        };
+        let abar = a - b * n / r;
+        let root = (abar * abar + b * b * (q - n * n / r) / r).sqrt();
+        let p = r * (abar + root) / (b * b);
+        let sol = scalar.solve_by_sign_function().unwrap();
+        assert!(
+            (sol.p[(0, 0)] / p - 1.0).abs() < 1e-13,
+            "{} vs {p}",
+            sol.p[(0, 0)]
+        );
+        // the quarter car's LQR: the same solution as from the passive car
+        let car = crate::analysis::LinearQuarterCar::new(&crate::model::Vehicle::default());
+        let care = crate::analysis::lqr::lqr_care(&car, &crate::analysis::LqrWeights::default());
+        let from_passive = care.solve_from(&DMatrix::zeros(1, 4)).unwrap();
+        let from_sign = care.solve_by_sign_function().unwrap();
+        assert!((&from_sign.k - &from_passive.k).norm() < 1e-9 * from_passive.k.norm());
     }
 }

@@ -2,7 +2,9 @@
 //! stationary RMS values, the LQR front over a grid of weights, the least RMS body acceleration
 //! any controller can reach under RMS bounds on the tyre load and the deflection
 //! ([`crate::analysis::limit`]), `limit.csv` and `limit.png`; with `--controllers`, measured runs
-//! placed against the limit.
+//! placed against the limit; with `--limit-plant hydraulic`, the limit of the hydraulic plant
+//! linearized at rest under a bound on the RMS valve command ([`crate::analysis::hydraulic`]),
+//! beside the ideal actuator's.
 
 use std::time::Instant;
 
@@ -12,7 +14,10 @@ use rayon::prelude::*;
 
 use super::output::{emit, note};
 use super::{CommonArgs, InputError, Overrides, RunFailed, prepare_out_dir};
-use crate::analysis::{AnalysisError, H2Problem, RmsBounds, distance_to_limit, measured_rms};
+use crate::analysis::{
+    AnalysisError, H2Problem, HydraulicBounds, HydraulicH2Problem, RmsBounds, distance_to_limit,
+    measured_rms,
+};
 use crate::config::{self, Config, Edit};
 use crate::control::ControllerKind;
 use crate::files::atomic;
@@ -20,7 +25,9 @@ use crate::io::figure::front::Mark;
 use crate::io::figure::limit::LimitFront;
 use crate::io::figure::style::{ControllerStyle, Dash, SeriesStyle, Unit};
 use crate::io::figure::{Axis, Format, Marker, Series, render};
-use crate::io::report::limit::{self as report, LimitCurve, LimitStudy, MeasuredRun};
+use crate::io::report::limit::{
+    self as report, HydraulicCurve, HydraulicStudy, LimitCurve, LimitStudy, MeasuredRun,
+};
 use crate::model::ActuatorKind;
 use crate::road::RoadKind;
 use crate::sim::Nothing;
@@ -36,6 +43,19 @@ pub fn grid_weights() -> Vec<f64> {
 pub const DEFLECTION_FACTORS: [f64; 4] = [0.75, 1.0, 1.5, 2.0];
 /// The tyre-load bounds of each curve span this range of multiples of passive's RMS tyre load.
 pub const TYRE_FACTOR_RANGE: (f64, f64) = (0.7, 3.5);
+/// The valve bounds of the hydraulic plant's sweep at the asked tyre and deflection bounds, as
+/// fractions of u_max.
+pub const VALVE_FRACTIONS: [f64; 7] = [0.05, 0.1, 0.15, 0.2, 1.0 / 3.0, 0.5, 1.0];
+
+/// The plant whose H2 limit is drawn (`--limit-plant`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum LimitPlant {
+    /// The linear quarter car with an ideal force actuator.
+    Ideal,
+    /// The same with the electro-hydraulic actuator linearized at rest, under a bound on the
+    /// RMS valve command; drawn beside the ideal actuator's limit.
+    Hydraulic,
+}
 
 /// Arguments of `susp limit`.
 #[derive(Debug, Args)]
@@ -58,6 +78,14 @@ pub struct LimitArgs {
     /// The actuator of those runs (overrides `actuator.kind`).
     #[arg(long, value_parser = clap::builder::PossibleValuesParser::new(ActuatorKind::NAMES))]
     pub actuator: Option<String>,
+    /// Whose limit: the ideal force actuator's, or also the hydraulic plant's (linearized at
+    /// rest, the valve command as input, RMS u bounded).
+    #[arg(long, value_enum, default_value = "ideal")]
+    pub limit_plant: LimitPlant,
+    /// Bound on the RMS valve command of the hydraulic plant's limit [V] (default u_max / 3:
+    /// a Gaussian command of that RMS stays within +-u_max 99.7 % of the time).
+    #[arg(long, value_name = "VOLTS", allow_negative_numbers = true)]
+    pub valve_bound: Option<f64>,
     #[command(flatten)]
     pub common: CommonArgs,
 }
@@ -119,15 +147,26 @@ fn compute(config: &Config, problem: &H2Problem, args: &LimitArgs) -> anyhow::Re
         tyre_load_ratio: args.tyre_bound.unwrap_or(passive.tyre_load_ratio),
         deflection_m: args.defl_bound.unwrap_or(passive.deflection_m),
     };
+    let u_max_v = config.u_max_v.unwrap_or(config::DEFAULT_U_MAX_V);
+    let valve_bound_v = args.valve_bound.unwrap_or(u_max_v / 3.0);
     for (flag, value) in [
         ("--tyre-bound", bounds.tyre_load_ratio),
         ("--defl-bound", bounds.deflection_m),
+        ("--valve-bound", valve_bound_v),
     ] {
         if !(value.is_finite() && value > 0.0) {
             return Err(
                 InputError(format!("{flag} = {value}: must be a finite RMS bound > 0")).into(),
             );
         }
+    }
+    if args.valve_bound.is_some() && args.limit_plant != LimitPlant::Hydraulic {
+        return Err(InputError(
+            "--valve-bound bounds the hydraulic plant's limit: give it with --limit-plant \
+             hydraulic"
+                .into(),
+        )
+        .into());
     }
     let weights = grid_weights();
     let grid = problem
@@ -136,7 +175,7 @@ fn compute(config: &Config, problem: &H2Problem, args: &LimitArgs) -> anyhow::Re
     let at_bounds = problem.least_rms_accel(&bounds);
     let n = args.points as usize;
     let (lo, hi) = TYRE_FACTOR_RANGE;
-    let curves = DEFLECTION_FACTORS
+    let curves: Vec<LimitCurve> = DEFLECTION_FACTORS
         .iter()
         .map(|&factor| {
             let deflection_m = factor * passive.deflection_m;
@@ -160,7 +199,18 @@ fn compute(config: &Config, problem: &H2Problem, args: &LimitArgs) -> anyhow::Re
             }
         })
         .collect();
-    let measured = measure(config, problem, &args.controllers)?;
+    let hydraulic = match args.limit_plant {
+        LimitPlant::Ideal => None,
+        LimitPlant::Hydraulic => Some(hydraulic_study(
+            config,
+            &curves,
+            passive.tyre_load_ratio,
+            bounds,
+            valve_bound_v,
+            u_max_v,
+        )?),
+    };
+    let measured = measure(config, problem, hydraulic.as_ref(), &args.controllers)?;
     Ok(LimitStudy {
         road: config.random,
         passive,
@@ -168,7 +218,60 @@ fn compute(config: &Config, problem: &H2Problem, args: &LimitArgs) -> anyhow::Re
         at_bounds,
         grid,
         curves,
+        hydraulic,
         measured,
+    })
+}
+
+/// The hydraulic plant's limit at the bounds, along the ideal curves' bounds, and over a sweep
+/// of valve bounds.
+fn hydraulic_study(
+    config: &Config,
+    ideal_curves: &[LimitCurve],
+    passive_tyre_load_ratio: f64,
+    bounds: RmsBounds,
+    valve_bound_v: f64,
+    u_max_v: f64,
+) -> anyhow::Result<HydraulicStudy> {
+    let problem = HydraulicH2Problem::new(&config.vehicle, &config.actuator, &config.random)
+        .map_err(|e| InputError(e.to_string()))?;
+    let at =
+        |rms: RmsBounds, valve_v: f64| problem.least_rms_accel(&HydraulicBounds { rms, valve_v });
+    let at_bounds = at(bounds, valve_bound_v);
+    let curves = ideal_curves
+        .iter()
+        .map(|c| {
+            let points = c
+                .points
+                .par_iter()
+                .map(|(t, ideal)| {
+                    let rms = RmsBounds {
+                        tyre_load_ratio: t * passive_tyre_load_ratio,
+                        deflection_m: c.deflection_m,
+                    };
+                    // what the ideal actuator cannot reach, no valve can: skip the search
+                    (*t, ideal.as_ref().and_then(|_| at(rms, valve_bound_v).ok()))
+                })
+                .collect();
+            HydraulicCurve {
+                deflection_factor: c.deflection_factor,
+                deflection_m: c.deflection_m,
+                points,
+            }
+        })
+        .collect();
+    let sweep = VALVE_FRACTIONS
+        .par_iter()
+        .map(|f| (f * u_max_v, at(bounds, f * u_max_v)))
+        .collect();
+    Ok(HydraulicStudy {
+        actuator: config.actuator,
+        valve_bound_v,
+        u_max_v,
+        at_bounds,
+        curves,
+        sweep,
+        problem,
     })
 }
 
@@ -176,6 +279,7 @@ fn compute(config: &Config, problem: &H2Problem, args: &LimitArgs) -> anyhow::Re
 fn measure(
     config: &Config,
     problem: &H2Problem,
+    hydraulic: Option<&HydraulicStudy>,
     names: &[String],
 ) -> anyhow::Result<Vec<MeasuredRun>> {
     let mut kinds: Vec<ControllerKind> = Vec::new();
@@ -207,10 +311,28 @@ fn measure(
             let metrics = crate::scenario::run(&scenario, &mut controller, &mut Nothing)
                 .map_err(|d| RunFailed(format!("{kind} on the random road: {d}")))?;
             let rms = measured_rms(&metrics);
+            // the hydraulic limit at the run's own RMS valve command; a run without a valve
+            // (the ideal actuator, passive) has none
+            let valve = (config.actuator_kind == ActuatorKind::Hydraulic
+                && kind != ControllerKind::Passive)
+                .then_some(metrics.rms_valve_v);
+            let hydraulic_distance = hydraulic.zip(valve).map(|(h, valve_v)| {
+                h.problem
+                    .least_rms_accel(&HydraulicBounds {
+                        rms: RmsBounds {
+                            tyre_load_ratio: rms.tyre_load_ratio,
+                            deflection_m: rms.deflection_m,
+                        },
+                        valve_v,
+                    })
+                    .map(|l| l.point.rms.body_accel_m_s2)
+            });
             Ok(MeasuredRun {
                 kind,
                 rms,
+                rms_valve_v: valve,
                 distance: distance_to_limit(problem, &rms),
+                hydraulic_least_rms_accel: hydraulic_distance,
             })
         })
         .collect::<Result<Vec<_>, RunFailed>>()
@@ -243,13 +365,18 @@ fn limit_png(study: &LimitStudy) -> Result<Vec<u8>, crate::io::figure::FigureErr
         .iter()
         .map(|c| {
             format!(
-                "limit, RMS defl ≤ {:.1} mm ({}× passive)",
+                "{}, RMS defl ≤ {:.1} mm ({}× passive)",
+                if study.hydraulic.is_some() {
+                    "ideal actuator"
+                } else {
+                    "limit"
+                },
                 1e3 * c.deflection_m,
                 c.deflection_factor
             )
         })
         .collect();
-    let curves = points
+    let mut curves: Vec<Series> = points
         .iter()
         .zip(&labels)
         .enumerate()
@@ -259,6 +386,47 @@ fn limit_png(study: &LimitStudy) -> Result<Vec<u8>, crate::io::figure::FigureErr
             points,
         })
         .collect();
+    // the hydraulic plant's curves in warm colours, the dash of the same deflection bound
+    const HYDRAULIC_COLOURS: [RGBColor; 4] = [
+        RGBColor(240, 160, 90),
+        RGBColor(200, 70, 20),
+        RGBColor(225, 115, 50),
+        RGBColor(170, 120, 90),
+    ];
+    let hydraulic_points: Vec<Vec<(f64, f64)>> = study
+        .hydraulic
+        .iter()
+        .flat_map(|h| &h.curves)
+        .map(|c| {
+            c.points
+                .iter()
+                .filter_map(|(_, p)| p.as_ref())
+                .map(|p| (p.bounds.rms.tyre_load_ratio, p.point.rms.body_accel_m_s2))
+                .collect()
+        })
+        .collect();
+    let hydraulic_labels: Vec<String> = study
+        .hydraulic
+        .iter()
+        .flat_map(|h| h.curves.iter().map(move |c| (h.valve_bound_v, c)))
+        .map(|(valve_v, c)| {
+            format!(
+                "hydraulic, RMS u ≤ {valve_v:.2} V, defl ≤ {:.1} mm",
+                1e3 * c.deflection_m
+            )
+        })
+        .collect();
+    curves.extend(
+        hydraulic_points
+            .iter()
+            .zip(&hydraulic_labels)
+            .enumerate()
+            .map(|(i, (points, label))| Series {
+                label,
+                style: SeriesStyle::new(HYDRAULIC_COLOURS[i % 4], DASHES[i % 4]),
+                points,
+            }),
+    );
     let passive_label = format!(
         "passive (RMS defl {:.1} mm)",
         1e3 * study.passive.deflection_m

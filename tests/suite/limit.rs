@@ -177,6 +177,110 @@ fn limit_prints_passive_and_the_front_and_writes_its_files() {
     assert!(least < passive, "{least} {passive}");
 }
 
+/// `--limit-plant hydraulic` adds the linearized hydraulic plant's limit under the valve bound
+/// (u_max / 3 by default): the text, the CSV's extra columns and rows, the JSON block, and the
+/// measured runs placed at their own RMS valve command. The numbers are the analysis's (its
+/// unit tests check them against scipy, a frequency integral and the ideal actuator's limit).
+#[test]
+fn limit_plant_hydraulic_adds_the_valves_limit_beside_the_ideal_one() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let assert = susp()
+        .args([
+            "limit",
+            "--limit-plant",
+            "hydraulic",
+            "--points",
+            "2",
+            "--controllers",
+            "lqr",
+            "--force-loop",
+            "flow",
+            "--duration",
+            "20",
+            "--json",
+            "--out",
+        ])
+        .arg(&out)
+        .assert()
+        .success();
+    let doc: serde_json::Value = serde_json::from_slice(&assert.get_output().stdout).unwrap();
+    let h = &doc["hydraulic"];
+    assert_eq!(h["valve_bound_v"].as_f64().unwrap(), 10.0 / 3.0);
+    let least = h["least_rms_accel"]["least_rms_accel_m_s2"]
+        .as_f64()
+        .unwrap();
+    let ideal = doc["least_rms_accel"]["least_rms_accel_m_s2"]
+        .as_f64()
+        .unwrap();
+    // at u_max / 3 the valve costs under 0.05 % at passive's bounds, never less than nothing
+    assert!(
+        least >= ideal * (1.0 - 1e-9) && least < ideal * 1.0005,
+        "{least} vs {ideal}"
+    );
+    let rms_valve = h["least_rms_accel"]["rms_valve_v"].as_f64().unwrap();
+    assert!(rms_valve <= 10.0 / 3.0 * (1.0 + 1e-6), "{rms_valve}");
+    // the sweep: 0.5 V cannot soften the strut to passive's bounds for comfort, 1 V costs
+    let sweep = h["valve_sweep"].as_array().unwrap();
+    assert_eq!(sweep.len(), 7);
+    let at = |v: f64| {
+        sweep
+            .iter()
+            .find(|p| (p["valve_bound_v"].as_f64().unwrap() - v).abs() < 1e-12)
+            .unwrap()["limit"]["least_rms_accel_m_s2"]
+            .as_f64()
+    };
+    assert!(at(1.0).unwrap() > 1.1 * ideal);
+    let lqr = &doc["measured"][0];
+    assert!(lqr["rms_valve_v"].as_f64().unwrap() > 0.0);
+    assert!(
+        lqr["hydraulic_least_rms_accel_m_s2"].as_f64().is_some(),
+        "{lqr}"
+    );
+    let csv = std::fs::read_to_string(out.join("limit.csv")).unwrap();
+    assert!(
+        csv.lines()
+            .next()
+            .unwrap()
+            .ends_with(",rho_valve,valve_bound_v,rms_valve_v"),
+        "{}",
+        csv.lines().next().unwrap()
+    );
+    assert_eq!(
+        csv.lines()
+            .filter(|l| l.starts_with("hydraulic_limit_at_bounds,"))
+            .count(),
+        1
+    );
+    assert!(csv.lines().any(|l| l.starts_with("hydraulic_valve_sweep,")));
+    // the text says what the valve costs; without the flag nothing of it appears
+    susp()
+        .args([
+            "limit",
+            "--limit-plant",
+            "hydraulic",
+            "--points",
+            "2",
+            "--out",
+        ])
+        .arg(dir.path().join("text"))
+        .assert()
+        .success()
+        .stdout(predicate::str::contains(
+            "## The hydraulic plant: the electro-hydraulic actuator linearized at rest, RMS valve \
+             command <= 3.333 V",
+        ))
+        .stdout(predicate::str::contains("vs the ideal actuator's limit"));
+    susp()
+        .args(["limit", "--points", "2", "--out"])
+        .arg(dir.path().join("plain"))
+        .assert()
+        .success()
+        .stdout(predicate::str::contains("hydraulic plant").not());
+    let csv = std::fs::read_to_string(dir.path().join("plain/limit.csv")).unwrap();
+    assert!(!csv.contains("rho_valve") && !csv.contains("hydraulic"));
+}
+
 #[test]
 fn limit_refuses_another_waviness_and_bad_bounds() {
     let dir = tempfile::tempdir().unwrap();
@@ -196,6 +300,25 @@ fn limit_refuses_another_waviness_and_bad_bounds() {
         .assert()
         .code(2)
         .stderr(predicate::str::contains("--defl-bound = -1"));
+    susp()
+        .args([
+            "limit",
+            "--limit-plant",
+            "hydraulic",
+            "--valve-bound",
+            "0",
+            "--out",
+        ])
+        .arg(dir.path().join("out"))
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("--valve-bound = 0"));
+    susp()
+        .args(["limit", "--valve-bound", "2", "--out"])
+        .arg(dir.path().join("out"))
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("--limit-plant hydraulic"));
 }
 
 /// A sweep on the ideal actuator (in SIMD lanes, as every sweep) runs the ideal plant: each
