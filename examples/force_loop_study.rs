@@ -131,7 +131,7 @@ fn outer_law(kind: ControllerKind, gains: &Gains, config: &Config) -> Box<dyn Ou
         ControllerKind::Smc => Box::new(Smc::new(gains, ms)),
         ControllerKind::Stsmc => Box::new(Stsmc::new(gains, ms, ts)),
         ControllerKind::Fstsmc => Box::new(Fstsmc::new(gains, ms, ts, FuzzyEstimator::paper())),
-        ControllerKind::Lqr => Box::new(Lqr::new(gains, &config.vehicle)),
+        ControllerKind::Lqr => Box::new(Lqr::new(gains, &config.vehicle, config.timing.ts_s)),
         ControllerKind::Passive => unreachable!("passive has no outer law"),
     }
 }
@@ -182,7 +182,7 @@ fn run_one(
             };
             let rate =
                 (kind == ControllerKind::Lqr && source == RateSource::Model).then(|| LqrRate {
-                    gain: Lqr::new(&gains, &config.vehicle).gain(),
+                    gain: Lqr::new(&gains, &config.vehicle, config.timing.ts_s).gain(),
                     vehicle: config.vehicle,
                     ts_s: config.timing.ts_s,
                     previous_road_m: None,

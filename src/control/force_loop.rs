@@ -948,7 +948,7 @@ mod tests {
         let mut d = design(ForceLoopKind::Flow, ts);
         d.actuator = actuator;
         let mut controller = LqrFlow {
-            outer: Lqr::new(&Gains::paper(), &vehicle),
+            outer: Lqr::new(&Gains::paper(), &vehicle, ts),
             inner: Flow::new(&d),
         };
         let config = crate::testing::paper_config();

@@ -4,36 +4,61 @@
 //!
 //! The tyre deflection `xu - xr` needs the road height under the tyre, so this law reads it
 //! through [`OuterLaw::desired_force_on_road_n`] (the run loop passes each sample's road height).
+//!
+//! Its model also gives the model-based force loops dFd/dt ([`OuterLaw::desired_force_rate_n_s`]):
+//! `Fd = -K z` is linear in the state, so `dFd/dt = -K dz/dt` with
+//! `dz/dt = [vs - vu, dvs/dt, vu - dxr/dt, dvu/dt]`, the accelerations of eqs. (8), (10) of
+//! [`crate::model`] at the measured state and force on the nominal vehicle, and the road velocity
+//! `dxr/dt` by the difference of the last two road samples (0 at the first).
 
 use super::{Gains, OuterLaw};
 use crate::analysis::{Gain, LqrWeights, lqr_design};
-use crate::model::{N_STATES, VS, VU, Vehicle, XS, XU};
+use crate::model::{FA, N_STATES, VS, VU, Vehicle, XS, XU};
 use crate::numeric::Lane;
 
-/// `Fd = -K z` with a gain fixed at construction (per lane); no internal state.
+/// `Fd = -K z` with a gain fixed at construction (per lane); its only state is the last road
+/// sample, for dFd/dt.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Lqr<L = f64> {
     /// The gain [N/m, N s/m, N/m, N s/m] on `[xs - xu, vs, xu - xr, vu]`.
     gain: [L; 4],
+    /// The nominal model behind dFd/dt (`None`: a bare gain, no rate).
+    rate: Option<RateModel<L>>,
+}
+
+/// The nominal vehicle and sample period of dFd/dt (module doc), per lane.
+#[derive(Debug, Clone, PartialEq)]
+struct RateModel<L> {
+    spring_n_m: L,
+    damping_n_s_m: L,
+    tyre_n_m: L,
+    inv_sprung_kg: L,
+    inv_unsprung_kg: L,
+    inv_ts: L,
+    /// The road height at the last sample [m].
+    previous_road_m: L,
+    /// 1 once a sample has been seen, else 0 (a float flag, so lanes can hold it).
+    primed: L,
 }
 
 impl Lqr<f64> {
-    /// The law of a given gain.
+    /// The law of a given gain, without the model of dFd/dt (the force loops difference Fd).
     pub fn with_gain(gain: Gain) -> Self {
         Self {
             gain: [gain[0], gain[1], gain[2], gain[3]],
+            rate: None,
         }
     }
 
     /// The LQR of `vehicle` (the controller's nominal model) for the weights `lqr_rho_tyre`,
-    /// `lqr_rho_defl` of `gains`.
+    /// `lqr_rho_defl` of `gains`, sampled every `ts_s` seconds.
     ///
     /// # Panics
     /// If the Riccati equation has no solution: not for the weights the configuration accepts
     /// (within [`crate::analysis::limit::RHO_MIN`]..[`crate::analysis::limit::RHO_MAX`], the
     /// range `analysis::lqr`'s tests solve) and a vehicle with positive parameters.
-    pub fn new(gains: &Gains, vehicle: &Vehicle) -> Self {
-        Self::for_lanes(std::slice::from_ref(gains), |_| *vehicle)
+    pub fn new(gains: &Gains, vehicle: &Vehicle, ts_s: f64) -> Self {
+        Self::for_lanes(std::slice::from_ref(gains), |_| *vehicle, ts_s)
     }
 
     /// The gain K.
@@ -56,9 +81,9 @@ fn design_gain(gains: &Gains, vehicle: &Vehicle) -> [f64; 4] {
 
 impl<L: Lane> Lqr<L> {
     /// The law of lane `i`, designed for the weights of `gains[i]` on `vehicle(i)` (see
-    /// [`Lqr::new`]). Neighbouring lanes usually share the design (the Monte Carlo draws, the
-    /// padding of a batch), which is then solved once.
-    pub fn for_lanes(gains: &[Gains], vehicle: impl Fn(usize) -> Vehicle) -> Self {
+    /// [`Lqr::new`]), sampled every `ts_s` seconds. Neighbouring lanes usually share the design
+    /// (the Monte Carlo draws, the padding of a batch), which is then solved once.
+    pub fn for_lanes(gains: &[Gains], vehicle: impl Fn(usize) -> Vehicle, ts_s: f64) -> Self {
         assert_eq!(gains.len(), L::WIDTH, "one set of gains per lane");
         let mut k = [[0.0; 4]; crate::sim::MAX_LANES];
         let mut previous: Option<(f64, f64, Vehicle)> = None;
@@ -70,8 +95,19 @@ impl<L: Lane> Lqr<L> {
             };
             previous = Some(design);
         }
+        let v = |f: fn(&Vehicle) -> f64| L::from_fn(|i| f(&vehicle(i)));
         Self {
             gain: std::array::from_fn(|j| L::from_fn(|i| k[i][j])),
+            rate: Some(RateModel {
+                spring_n_m: v(|v| v.spring_n_m),
+                damping_n_s_m: v(|v| v.damping_n_s_m),
+                tyre_n_m: v(|v| v.tyre_n_m),
+                inv_sprung_kg: v(|v| 1.0 / v.sprung_mass_kg),
+                inv_unsprung_kg: v(|v| 1.0 / v.unsprung_mass_kg),
+                inv_ts: L::splat(1.0 / ts_s),
+                previous_road_m: L::splat(0.0),
+                primed: L::splat(0.0),
+            }),
         }
     }
 }
@@ -90,7 +126,45 @@ impl<L: Lane> OuterLaw<L> for Lqr<L> {
         -(k[0] * (x[XS] - x[XU]) + k[1] * x[VS] + k[2] * (x[XU] - road_m) + k[3] * x[VU])
     }
 
-    fn reset(&mut self) {}
+    /// `dFd/dt = -K dz/dt` of the nominal model at the measured state (module doc); advances
+    /// the memory of the road.
+    #[inline(always)]
+    fn desired_force_rate_n_s(&mut self, x: &[L; N_STATES], road_m: L) -> Option<L> {
+        let m = self.rate.as_mut()?;
+        let primed = m.primed.gt(L::splat(0.5));
+        let road_rate = L::select(
+            primed,
+            (road_m - m.previous_road_m) * m.inv_ts,
+            L::splat(0.0),
+        );
+        m.previous_road_m = road_m;
+        m.primed = L::splat(1.0);
+        let suspension_n = m.spring_n_m * (x[XS] - x[XU]) + m.damping_n_s_m * (x[VS] - x[VU]);
+        let tyre_n = m.tyre_n_m * (x[XU] - road_m);
+        let body_accel = (x[FA] - suspension_n) * m.inv_sprung_kg;
+        let wheel_accel = (suspension_n - tyre_n - x[FA]) * m.inv_unsprung_kg;
+        let k = &self.gain;
+        Some(
+            -(k[0] * (x[VS] - x[VU])
+                + k[1] * body_accel
+                + k[2] * (x[VU] - road_rate)
+                + k[3] * wheel_accel),
+        )
+    }
+
+    fn reset(&mut self) {
+        if let Some(m) = &mut self.rate {
+            m.previous_road_m = L::splat(0.0);
+            m.primed = L::splat(0.0);
+        }
+    }
+
+    fn park_lane(&mut self, lane: usize) {
+        if let Some(m) = &mut self.rate {
+            m.previous_road_m.set(lane, 0.0);
+            m.primed.set(lane, 0.0);
+        }
+    }
 }
 
 #[cfg(test)]
@@ -116,8 +190,47 @@ mod tests {
     #[test]
     fn the_gain_is_the_analysis_gain_of_the_nominal_vehicle() {
         let v = Vehicle::default();
-        let law = Lqr::new(&Gains::paper(), &v);
+        let law = Lqr::new(&Gains::paper(), &v, 1e-4);
         let expected = lqr_design(&v, &LqrWeights::default()).unwrap().gain;
         assert_eq!(law.gain(), expected);
+    }
+
+    #[test]
+    fn the_force_rate_is_minus_k_times_the_models_state_rate() {
+        // by hand at a fixed state: dz/dt from eqs. (8), (10) of the nominal vehicle and the
+        // difference of two road samples, against a numerical derivative of Fd along it
+        let v = Vehicle::default();
+        let ts = 1e-3;
+        let mut law = Lqr::new(&Gains::paper(), &v, ts);
+        let k = law.gain();
+        let x = State::from([0.02, -0.3, 0.005, 0.6, 450.0, 1e-4]);
+        // the first sample knows no road velocity: 0
+        let (r0, r1) = (0.001, 0.0016);
+        let _ = law.desired_force_rate_n_s(&x, r0).unwrap();
+        let rate = law.desired_force_rate_n_s(&x, r1).unwrap();
+        let susp = v.spring_n_m * (0.02 - 0.005) + v.damping_n_s_m * (-0.3 - 0.6);
+        let dvs = (450.0 - susp) / v.sprung_mass_kg;
+        let dvu = (susp - v.tyre_n_m * (0.005 - r1) - 450.0) / v.unsprung_mass_kg;
+        let w = (r1 - r0) / ts;
+        let want = -(k[0] * (-0.3 - 0.6) + k[1] * dvs + k[2] * (0.6 - w) + k[3] * dvu);
+        assert!((rate - want).abs() <= 1e-9 * want.abs(), "{rate} vs {want}");
+        // Fd moved along dz/dt for a short time changes at that rate
+        let h = 1e-7;
+        let z_rate = [-0.3 - 0.6, dvs, 0.6 - w, dvu];
+        let fd = |dt: f64| {
+            -(0..4)
+                .map(|j| {
+                    let z = [0.02 - 0.005, -0.3, 0.005 - r1, 0.6][j];
+                    k[j] * (z + z_rate[j] * dt)
+                })
+                .sum::<f64>()
+        };
+        assert!(((fd(h) - fd(-h)) / (2.0 * h) - want).abs() <= 1e-6 * want.abs());
+        // a bare gain has no model, and a reset forgets the road
+        assert!(Lqr::with_gain(k).desired_force_rate_n_s(&x, r1).is_none());
+        law.reset();
+        let after_reset = law.desired_force_rate_n_s(&x, r1).unwrap();
+        let want_first = want - k[2] * w;
+        assert!((after_reset - want_first).abs() <= 1e-9 * want_first.abs());
     }
 }

@@ -36,6 +36,15 @@ pub trait OuterLaw<L: Lane = f64> {
         let _ = road_m;
         self.desired_force_n(x)
     }
+    /// dFd/dt [N/s] of the force just returned, from the law's own model at the measured state
+    /// and road (called once per sample, after [`Self::desired_force_on_road_n`]), for the
+    /// model-based force loops; `None` (the default) where the law has no model, and the loop
+    /// differences Fd itself.
+    #[inline(always)]
+    fn desired_force_rate_n_s(&mut self, x: &[L; N_STATES], road_m: L) -> Option<L> {
+        let _ = (x, road_m);
+        None
+    }
     /// Integrators back to 0.
     fn reset(&mut self);
     /// Lane `lane`'s integrators back to 0 (see [`Controller::park_lane`]).
@@ -237,13 +246,19 @@ impl<L: Lane> ForceLoop<L> {
         }
     }
 
-    /// The valve command [V] for the desired force `desired_force_n` [N] at the measured state.
+    /// The valve command [V] for the desired force `desired_force_n` [N] at the measured state;
+    /// `rate_n_s` is dFd/dt from the outer law's model where it has one (the PID ignores it,
+    /// the model loops difference Fd without it).
     #[inline(always)]
-    pub fn valve_v(&mut self, desired_force_n: L, x: &[L; N_STATES]) -> L {
-        match self {
-            ForceLoop::Pid(pid) => pid.valve_v(desired_force_n, x[FA]),
-            ForceLoop::Flow(flow) => flow.valve_v(desired_force_n, x),
-            ForceLoop::Backstepping(b) => b.valve_v(desired_force_n, x),
+    pub fn valve_v(&mut self, desired_force_n: L, rate_n_s: Option<L>, x: &[L; N_STATES]) -> L {
+        match (self, rate_n_s) {
+            (ForceLoop::Pid(pid), _) => pid.valve_v(desired_force_n, x[FA]),
+            (ForceLoop::Flow(flow), Some(rate)) => flow.valve_v_with_rate(desired_force_n, rate, x),
+            (ForceLoop::Flow(flow), None) => flow.valve_v(desired_force_n, x),
+            (ForceLoop::Backstepping(b), Some(rate)) => {
+                b.valve_v_with_rate(desired_force_n, rate, x)
+            }
+            (ForceLoop::Backstepping(b), None) => b.valve_v(desired_force_n, x),
         }
     }
 
@@ -286,17 +301,13 @@ impl<L: Lane, O: OuterLaw<L>> Cascade<O, L> {
 impl<L: Lane, O: OuterLaw<L>> Controller<L> for Cascade<O, L> {
     #[inline(always)]
     fn update(&mut self, x: &[L; N_STATES]) -> Command<L> {
-        let desired_force_n = self.outer.desired_force_n(x);
-        let valve_v = self.inner.valve_v(desired_force_n, x);
-        Command {
-            desired_force_n,
-            valve_v,
-        }
+        self.update_on_road(x, L::splat(0.0))
     }
     #[inline(always)]
     fn update_on_road(&mut self, x: &[L; N_STATES], road_m: L) -> Command<L> {
         let desired_force_n = self.outer.desired_force_on_road_n(x, road_m);
-        let valve_v = self.inner.valve_v(desired_force_n, x);
+        let rate_n_s = self.outer.desired_force_rate_n_s(x, road_m);
+        let valve_v = self.inner.valve_v(desired_force_n, rate_n_s, x);
         Command {
             desired_force_n,
             valve_v,
@@ -391,7 +402,7 @@ impl<L: Lane> AnyController<L> {
                 inner,
             }),
             ControllerKind::Lqr => AnyController::Lqr(Cascade {
-                outer: Lqr::for_lanes(gains, |i| designs[i].nominal_vehicle),
+                outer: Lqr::for_lanes(gains, |i| designs[i].nominal_vehicle, ts_s),
                 inner,
             }),
         }

@@ -228,7 +228,7 @@ fn adaptation_keeps_its_estimates_within_the_projection_on_a_600_s_random_road()
     };
     let mut controller = Watched {
         inner: Cascade {
-            outer: Lqr::new(&config.gains, &config.vehicle),
+            outer: Lqr::new(&config.gains, &config.vehicle, config.timing.ts_s),
             inner: ForceLoop::Backstepping(Backstepping::new(&loop_design)),
         },
         samples: 0,
