@@ -186,6 +186,18 @@ pub fn compare_runs(
     gains_of: &(dyn Fn(ControllerKind) -> Gains + Sync),
     options: &RunOptions<'_>,
 ) -> Vec<Cell> {
+    compare_runs_with(&|e| e.design(design), roads, entrants, gains_of, options)
+}
+
+/// [`compare_runs`] with each entrant's controller design from `design_of` (a gains file's
+/// loop gains for the tuned mode alone, say).
+pub fn compare_runs_with(
+    design_of: &(dyn Fn(Entrant) -> ControllerDesign + Sync),
+    roads: &[RoadScenarios],
+    entrants: &[Entrant],
+    gains_of: &(dyn Fn(ControllerKind) -> Gains + Sync),
+    options: &RunOptions<'_>,
+) -> Vec<Cell> {
     let tasks: Vec<(usize, Entrant)> = (0..roads.len())
         .flat_map(|r| entrants.iter().map(move |&e| (r, e)))
         .collect();
@@ -198,7 +210,7 @@ pub fn compare_runs(
             let kind = entrant.kind;
             let scenario = roads[r].for_controller(kind);
             let mut trace = Trace::new(scenario.timing.steps(), TRACE_POINTS);
-            let mut controller = AnyController::new(kind, &gains_of(kind), &entrant.design(design));
+            let mut controller = AnyController::new(kind, &gains_of(kind), &design_of(entrant));
             let outcome = crate::scenario::run(scenario, &mut controller, &mut trace);
             options.tick();
             Some(Cell {
@@ -213,11 +225,11 @@ pub fn compare_runs(
 }
 
 /// The Monte Carlo sweep of every entrant on every road over `draws` ([`robustness`] with
-/// `options`, once per force loop); `None` when `options.stop` stopped it. The cells are
-/// road-major, in the order of `entrants`.
+/// `options`, once per distinct design of `design_of`); `None` when `options.stop` stopped it.
+/// The cells are road-major, in the order of `entrants`.
 #[allow(clippy::too_many_arguments)]
 pub fn sweep(
-    design: &ControllerDesign,
+    design_of: &(dyn Fn(Entrant) -> ControllerDesign + Sync),
     roads: &[RoadScenarios],
     entrants: &[Entrant],
     gains_of: &(dyn Fn(ControllerKind) -> Gains + Sync),
@@ -226,29 +238,24 @@ pub fn sweep(
     seed: u64,
     options: &RunOptions<'_>,
 ) -> Option<Sweep> {
-    // one robustness run per force loop (each with its own design), in the entrants' order
-    let mut loops: Vec<Option<ForceLoopKind>> = Vec::new();
-    for e in entrants {
-        if !loops.contains(&e.force_loop) {
-            loops.push(e.force_loop);
+    // one robustness run per design (a force loop, or the tuned mode's loop gains), in the
+    // entrants' order
+    let mut designs: Vec<ControllerDesign> = Vec::new();
+    for &e in entrants {
+        if !designs.contains(&design_of(e)) {
+            designs.push(design_of(e));
         }
     }
     let mut found: Vec<(Entrant, RobustCell)> = Vec::new();
-    for force_loop in loops {
+    for design in designs {
         let group: Vec<Entrant> = entrants
             .iter()
             .copied()
-            .filter(|e| e.force_loop == force_loop)
+            .filter(|&e| design_of(e) == design)
             .collect();
         let controllers: Vec<(ControllerKind, Gains)> =
             group.iter().map(|e| (e.kind, gains_of(e.kind))).collect();
-        let cells = robustness(
-            &group[0].design(design),
-            roads,
-            &controllers,
-            draws,
-            options,
-        )?;
+        let cells = robustness(&design, roads, &controllers, draws, options)?;
         // road-major, then the group's order
         let per_road = group.len();
         found.extend(

@@ -14,10 +14,12 @@ use anyhow::Context;
 use clap::Args;
 
 use super::output::{emit, note};
-use super::{CommonArgs, InputError, Overrides, RunFailed, load_config, prepare_out_dir};
+use super::{
+    CommonArgs, InputError, Overrides, RunFailed, load_config_with_tuned_loop, prepare_out_dir,
+};
 use crate::comparison::{self, Cell, Comparison, Entrant};
 use crate::control::force_loop::ForceLoopKind;
-use crate::control::{ControllerKind, Gains};
+use crate::control::{ControllerDesign, ControllerKind, Gains};
 use crate::files::atomic;
 use crate::io::figure::bars::{BarPanel, PercentBars};
 use crate::io::figure::robustness::{Robustness, Spread};
@@ -88,9 +90,34 @@ pub fn run(args: &CompareArgs) -> anyhow::Result<()> {
     // Checked before any work; the draws themselves are cheap and made here, serially.
     let draws = robust::draws(args.seed, args.uncertainty as usize, args.spread)
         .map_err(|e| InputError(format!("--spread: {e}")))?;
-    let (config, file_gains) =
-        load_config(&args.common, Overrides::default(), args.gains.as_deref())?;
+    let (config, file_gains, tuned_loop) =
+        load_config_with_tuned_loop(&args.common, Overrides::default(), args.gains.as_deref())?;
+    if let (Some(tuned), Some(path)) = (&tuned_loop, &args.gains)
+        && kinds.contains(&ControllerKind::Fstsmc)
+        && !loops.is_empty()
+        && !loops.contains(&tuned.kind)
+    {
+        return Err(InputError(format!(
+            "--force-loops {} does not list `{}`, the force loop the gains file `{}` was tuned through (its [force_loop] kind): add it, or compare without the file",
+            args.force_loops.join(","),
+            tuned.kind,
+            path.display()
+        ))
+        .into());
+    }
     let gains_of = |kind: ControllerKind| Gains::of_mode(kind, &file_gains, &config.gains);
+    // fstsmc runs with the file's loop gains through the loop they were tuned through
+    let design = config.controller_design();
+    let design_of = |e: Entrant| {
+        let d = e.design(&design);
+        match &tuned_loop {
+            Some(tuned) => ControllerDesign {
+                force_loop: tuned.for_mode(e.kind, &d.force_loop),
+                ..d
+            },
+            None => d,
+        }
+    };
     let scenarios: Vec<RoadScenarios> = roads
         .iter()
         .map(|&r| {
@@ -135,13 +162,7 @@ pub fn run(args: &CompareArgs) -> anyhow::Result<()> {
         done: Some(&tick),
     };
     let cells = pool.install(|| {
-        comparison::compare_runs(
-            &config.controller_design(),
-            &scenarios,
-            &entrants,
-            &gains_of,
-            &options,
-        )
+        comparison::compare_runs_with(&design_of, &scenarios, &entrants, &gains_of, &options)
     });
     bar.finish_and_clear();
     let interrupted = || stop.load(std::sync::atomic::Ordering::SeqCst);
@@ -175,7 +196,7 @@ pub fn run(args: &CompareArgs) -> anyhow::Result<()> {
         };
         let sweep = pool.install(|| {
             comparison::sweep(
-                &config.controller_design(),
+                &design_of,
                 &scenarios,
                 &entrants,
                 &gains_of,

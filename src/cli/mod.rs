@@ -22,7 +22,7 @@ use clap::{Args, Parser, Subcommand};
 
 use output::note;
 
-use crate::config::{self, Config, ConfigError};
+use crate::config::{self, Config, ConfigError, TunedLoop};
 use crate::control::Gains;
 
 /// Quarter-car active suspension: simulate the paper's FSTSMC and the controllers it is
@@ -165,12 +165,31 @@ impl CommonArgs {
     }
 }
 
-/// Loads the configuration and the gains (`--gains` replaces `[gains]`).
+/// Loads the configuration and the gains: `--gains` replaces `[gains]`, and the file's
+/// `[force_loop]` (the loop it was tuned through, see [`load_config_with_tuned_loop`]) the
+/// configured loop's kind and the keys it gives, for every mode.
 pub fn load_config(
+    common: &CommonArgs,
+    overrides: Overrides,
+    gains_file: Option<&std::path::Path>,
+) -> anyhow::Result<(Config, Gains)> {
+    let (mut config, gains, tuned) = load_config_with_tuned_loop(common, overrides, gains_file)?;
+    if let Some(tuned) = &tuned {
+        config.force_loop = tuned.apply_to(&config.force_loop);
+    }
+    Ok((config, gains))
+}
+
+/// Loads the configuration, the gains (`--gains` replaces `[gains]`) and the gains file's
+/// `[force_loop]`. A file tuned through a loop runs through it: the configuration takes the
+/// file's loop kind, and one that names another loop (`force_loop.kind` or `--force-loop`) is
+/// bad input naming both ([`Config::check_tuned_loop`]). The file's loop gains are returned,
+/// not applied, for a caller that gives them to fstsmc alone ([`TunedLoop::for_mode`]).
+pub fn load_config_with_tuned_loop(
     common: &CommonArgs,
     mut overrides: Overrides,
     gains_file: Option<&std::path::Path>,
-) -> anyhow::Result<(Config, Gains)> {
+) -> anyhow::Result<(Config, Gains, Option<TunedLoop>)> {
     common.apply_to(&mut overrides);
     let config = config::load(common.config.as_deref(), &overrides.edits());
     if let Ok(config) = &config {
@@ -178,13 +197,19 @@ pub fn load_config(
             note!("warning: {w}");
         }
     }
-    let file_gains = gains_file.map(config::load_gains);
+    let file_gains = gains_file.map(config::load_gains_file);
     match (config, file_gains) {
         (Ok(config), None) => {
             let gains = config.gains;
-            Ok((config, gains))
+            Ok((config, gains, None))
         }
-        (Ok(config), Some(Ok(gains))) => Ok((config, gains)),
+        (Ok(mut config), Some(Ok(file))) => {
+            if let (Some(tuned), Some(path)) = (&file.force_loop, gains_file) {
+                config.check_tuned_loop(tuned, path)?;
+                config.force_loop.kind = tuned.kind;
+            }
+            Ok((config, file.gains, file.force_loop))
+        }
         (Err(e), None) | (Ok(_), Some(Err(e))) | (Err(e), Some(Ok(_))) => Err(e.into()),
         // Both wrong: one run tells everything to fix.
         (Err(config), Some(Err(gains))) => {

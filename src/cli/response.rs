@@ -25,12 +25,14 @@ use plotters::prelude::{DrawingArea, DrawingBackend};
 use rayon::prelude::*;
 
 use super::output::emit;
-use super::{CommonArgs, InputError, Overrides, RunFailed, load_config, prepare_out_dir};
+use super::{
+    CommonArgs, InputError, Overrides, RunFailed, load_config_with_tuned_loop, prepare_out_dir,
+};
 use crate::analysis::response::{
     DwellObserver, DwellResult, DwellSettings, ResponseOutput, Sine, snap_frequency_hz,
 };
 use crate::config::Config;
-use crate::control::{ControllerKind, Gains};
+use crate::control::{AnyController, ControllerDesign, ControllerKind, ForceLoopGains, Gains};
 use crate::files::atomic;
 use crate::io::figure::bode::Bode;
 use crate::io::figure::style::{COLUMN_WIDTH_PX, REFERENCE};
@@ -125,12 +127,14 @@ pub fn log_grid(f_min_hz: f64, f_max_hz: f64, n: usize) -> Vec<f64> {
         .collect()
 }
 
-/// One dwell: `kind` with `gains` on a sine of `amplitude_m` at `frequency_hz` (on the step
-/// grid of the config's dt).
+/// One dwell: `kind` with `gains` through `force_loop` on a sine of `amplitude_m` at
+/// `frequency_hz` (on the step grid of the config's dt).
+#[allow(clippy::too_many_arguments)]
 pub fn dwell(
     config: &Config,
     kind: ControllerKind,
     gains: &Gains,
+    force_loop: &ForceLoopGains,
     amplitude_m: f64,
     frequency_hz: f64,
     settings: DwellSettings,
@@ -149,7 +153,11 @@ pub fn dwell(
         duration_s: obs.max_duration_s(),
         ..config.timing
     };
-    let mut controller = config.controller(kind, gains);
+    let design = ControllerDesign {
+        force_loop: *force_loop,
+        ..config.controller_design()
+    };
+    let mut controller = AnyController::new(kind, gains, &design);
     let outcome = simulate_plant(
         &plant.dynamics(),
         &sine,
@@ -172,11 +180,12 @@ pub fn dwell(
 }
 
 /// Every dwell of `kinds` x `frequencies_hz`, frequency-major, in parallel on the current
-/// rayon pool; the order and the bits do not depend on the number of threads.
+/// rayon pool, each mode with the gains and the force loop of `setup_of`; the order and the
+/// bits do not depend on the number of threads.
 pub fn sweep(
     config: &Config,
     kinds: &[ControllerKind],
-    gains_of: &(dyn Fn(ControllerKind) -> Gains + Sync),
+    setup_of: &(dyn Fn(ControllerKind) -> (Gains, ForceLoopGains) + Sync),
     amplitude_m: f64,
     frequencies_hz: &[f64],
     settings: DwellSettings,
@@ -186,7 +195,10 @@ pub fn sweep(
         .flat_map(|&f| kinds.iter().map(move |&k| (f, k)))
         .collect();
     jobs.par_iter()
-        .map(|&(f, kind)| dwell(config, kind, &gains_of(kind), amplitude_m, f, settings))
+        .map(|&(f, kind)| {
+            let (gains, force_loop) = setup_of(kind);
+            dwell(config, kind, &gains, &force_loop, amplitude_m, f, settings)
+        })
         .collect()
 }
 
@@ -328,8 +340,8 @@ fn controllers_of(names: &[String]) -> Vec<ControllerKind> {
 pub fn run(args: &ResponseArgs) -> anyhow::Result<()> {
     let started = Instant::now();
     let kinds = controllers_of(&args.controllers);
-    let (config, file_gains) =
-        load_config(&args.common, Overrides::default(), args.gains.as_deref())?;
+    let (config, file_gains, tuned_loop) =
+        load_config_with_tuned_loop(&args.common, Overrides::default(), args.gains.as_deref())?;
     let dt_s = config.timing.dt_s;
     let input = |flag: &str, value: f64, rule: &str| -> anyhow::Error {
         InputError(format!("`--{flag}` = {value} is invalid: must be {rule}")).into()
@@ -361,7 +373,14 @@ pub fn run(args: &ResponseArgs) -> anyhow::Result<()> {
         .into_iter()
         .map(|f| snap_frequency_hz(f, dt_s))
         .collect();
-    let gains_of = |kind: ControllerKind| Gains::of_mode(kind, &file_gains, &config.gains);
+    // fstsmc with the file's gains and loop gains, the others with the configuration's
+    let setup_of = |kind: ControllerKind| {
+        let gains = Gains::of_mode(kind, &file_gains, &config.gains);
+        let force_loop = tuned_loop
+            .as_ref()
+            .map_or(config.force_loop, |t| t.for_mode(kind, &config.force_loop));
+        (gains, force_loop)
+    };
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(args.threads.unwrap_or(0) as usize)
         .build()
@@ -371,7 +390,7 @@ pub fn run(args: &ResponseArgs) -> anyhow::Result<()> {
         sweep(
             &config,
             &kinds,
-            &gains_of,
+            &setup_of,
             args.amplitude,
             &frequencies,
             settings,

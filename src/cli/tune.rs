@@ -1,5 +1,5 @@
-//! `susp tune`: ABC over the eight FSTSMC gains, in parallel, the same bits on any number of
-//! threads; Ctrl-C ends after the current phase and still writes the best so far.
+//! `susp tune`: ABC over the FSTSMC's decision vector (its sliding-mode gains and its force
+//! loop's, [`crate::tune::decision`]), in parallel, the same bits on any number of threads; Ctrl-C ends after the current phase and still writes the best so far.
 //!
 //! The flow is [`crate::tune::run::Tuning`] (shared with the Python package), its problem
 //! [`crate::tune::design::DesignProblem`]: the paper's cost by default, or
@@ -25,7 +25,6 @@ use super::{CommonArgs, InputError, Interrupted, Overrides, RunFailed, SeedKey, 
 use crate::batch::Isa;
 use crate::config::{self, Config, Edit};
 use crate::control::force_loop::ForceLoopKind;
-use crate::control::gains::TUNED_NAMES;
 use crate::control::{ControllerKind, Gains};
 use crate::files::atomic;
 use crate::io::report::tune::{gains_toml, history_csv};
@@ -34,6 +33,7 @@ use crate::metrics::Metrics;
 use crate::road::RoadKind;
 use crate::tune::Normalize;
 use crate::tune::abc::CycleRecord;
+use crate::tune::decision::Candidate;
 use crate::tune::run::{TuneError, Tuning};
 
 /// Arguments of `susp tune`.
@@ -160,6 +160,17 @@ pub fn run(args: &TuneArgs) -> anyhow::Result<()> {
     let paper_cost = tuned.paper.cost;
     let passive_cost = tuned.passive.cost;
     let (best, result, summary) = (&tuned.best, &tuned.search, &tuned.summary);
+    // the decision vector of the tuned gains and of the paper's through the same loop
+    let decision = problem.decision();
+    let names = decision.names();
+    let best_vector = decision.of(&Candidate {
+        gains: *best,
+        force_loop: tuned.best_force_loop,
+    });
+    let paper_vector = decision.of(&Candidate {
+        gains: paper,
+        force_loop: config.force_loop,
+    });
     let out = &args.common.out;
     let mut written = Vec::new();
     let gains_path = out.join("gains.toml");
@@ -167,10 +178,10 @@ pub fn run(args: &TuneArgs) -> anyhow::Result<()> {
         &gains_path,
         gains_toml(
             best,
+            &tuned.best_force_loop,
             result,
             &config.tune.roads,
             settings.seed,
-            config.force_loop.kind,
         )
         .as_bytes(),
     )?);
@@ -217,7 +228,8 @@ pub fn run(args: &TuneArgs) -> anyhow::Result<()> {
             "best_cost": result.best_cost,
             "paper_cost": finite_or_null(paper_cost),
             "passive_cost": passive_cost,
-            "best_gains": TUNED_NAMES.iter().zip(best.tuned_vector()).map(|(k, v)| (k.to_string(), serde_json::json!(v))).collect::<serde_json::Map<_, _>>(),
+            "force_loop": config.force_loop.kind.name(),
+            "best_gains": names.iter().zip(&best_vector).map(|(k, v)| (k.to_string(), serde_json::json!(v))).collect::<serde_json::Map<_, _>>(),
             "history": result.history.iter().map(|h| serde_json::json!({"cycle": h.cycle, "evaluations": h.evaluations, "best_cost": h.best_cost, "mean_cost": finite_or_null(h.mean_cost), "feasible_fraction": h.feasible_fraction, "best_violation": finite_or_null(h.best_violation)})).collect::<Vec<_>>(),
             "summary": summary,
             "metrics": {
@@ -243,11 +255,7 @@ pub fn run(args: &TuneArgs) -> anyhow::Result<()> {
             "tuned".to_string(),
             "paper".to_string(),
         ]];
-        for ((name, tuned), paper) in TUNED_NAMES
-            .iter()
-            .zip(best.tuned_vector())
-            .zip(paper.tuned_vector())
-        {
+        for ((name, tuned), paper) in names.iter().zip(&best_vector).zip(&paper_vector) {
             rows.push(vec![
                 name.to_string(),
                 String::new(),

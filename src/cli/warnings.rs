@@ -4,9 +4,10 @@
 use std::path::Path;
 
 use crate::config::Config;
-use crate::control::gains::TUNED_NAMES;
 use crate::control::{ControllerKind, Gains};
 use crate::road::{Road, RoadKind};
+use crate::tune::decision::{Candidate, DecisionVector};
+use crate::tune::space::Param;
 
 /// Whether the road is exactly flat at every integration step of a run of `steps` steps of
 /// `dt_s` (what the plant sees): e.g. `[road.bump] t0` after the run ends. Stops at the first
@@ -15,14 +16,21 @@ pub fn road_is_flat(road: &(impl Road + ?Sized), dt_s: f64, steps: usize) -> boo
     (0..=steps).all(|k| road.height(k as f64 * dt_s) == 0.0)
 }
 
-/// The tuned FSTSMC gains outside the tuning box `tune.bounds`, one message each.
+/// The entries of the FSTSMC's decision vector through the configured force loop (its tuned
+/// gains, and a model loop's `k_f`, ...) outside the tuning box `tune.bounds`, one message each.
 pub fn gains_outside_bounds(config: &Config, gains: &Gains) -> Vec<String> {
-    TUNED_NAMES
-        .iter()
-        .zip(gains.tuned_vector())
-        .zip(config.tune.bounds)
-        .filter(|((_, v), (lo, hi))| !(*lo..=*hi).contains(v))
-        .map(|((name, v), (lo, hi))| {
+    let decision = DecisionVector::new(config.force_loop.kind);
+    let candidate = Candidate {
+        gains: *gains,
+        force_loop: config.force_loop,
+    };
+    decision
+        .names()
+        .into_iter()
+        .zip(decision.of(&candidate))
+        .zip(decision.params(&config.tune))
+        .filter(|((_, v), p)| !(p.lo..=p.hi).contains(v))
+        .map(|((name, v), Param { lo, hi, .. })| {
             format!(
                 "gain `{name}` = {v} is outside the tuning box `tune.bounds` [{lo}, {hi}]; the controller was not tuned there"
             )

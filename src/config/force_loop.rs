@@ -1,9 +1,11 @@
 //! `[force_loop]`: the force loop of every active controller and the gains of the model-based
-//! loops ([`crate::control::force_loop`]), read and checked against their ranges.
+//! loops ([`crate::control::force_loop`]), read and checked against their ranges; and the
+//! `[force_loop]` of a gains file ([`TunedLoop`]), the loop its gains were tuned through.
 
 use toml::Table;
 
 use super::reader::{Problem, Rule, Section};
+use crate::control::ControllerKind;
 use crate::control::force_loop::{ForceLoopGains, ForceLoopKind};
 
 /// Key, rule, getter and setter of each numeric gain, in the order of the struct.
@@ -99,6 +101,76 @@ impl ForceLoopGains {
     }
 }
 
+/// The `[force_loop]` table of a gains file (`susp tune` writes one when it tuned through a
+/// model loop): the loop the gains were tuned through and the loop gains the file gives (the
+/// tuned ones, e.g. `k_f`); the keys it does not give keep the configuration's values.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TunedLoop {
+    /// The loop the gains were tuned through (`kind`, required).
+    pub kind: ForceLoopKind,
+    /// The numeric keys the table gives, in the order of [`GAIN_RULES`], with their values.
+    pub values: Vec<(&'static str, f64)>,
+}
+
+impl TunedLoop {
+    /// Reads `[force_loop]` of a gains file (`None` when there is none), reporting a missing
+    /// `kind`, a bad value (the ranges of a configuration's `[force_loop]`) and an unknown key.
+    pub fn from_document(doc: &Table, problems: &mut Vec<Problem>) -> Option<Self> {
+        doc.get(SECTION)?;
+        let mut section = Section::of(doc, "", SECTION, problems);
+        section.table()?;
+        let kind = section.opt_choice("kind", &ForceLoopKind::NAMES, problems);
+        let present = section.table().is_some_and(|t| t.contains_key("kind"));
+        if !present {
+            problems.push(Problem {
+                key: format!("{SECTION}.kind"),
+                value: String::new(),
+                rule: format!(
+                    "is missing; a gains file's [force_loop] names the loop its gains were tuned through, one of {}",
+                    ForceLoopKind::NAMES.join(", ")
+                ),
+            });
+        }
+        let values = GAIN_RULES
+            .iter()
+            .filter_map(|&(key, rule, _, _)| Some((key, section.opt_f64(key, rule, problems)?)))
+            .collect();
+        section.finish(problems);
+        Some(Self {
+            kind: ForceLoopKind::from_name(&kind?)?,
+            values,
+        })
+    }
+
+    /// `gains` with this table's kind and values.
+    pub fn apply_to(&self, gains: &ForceLoopGains) -> ForceLoopGains {
+        let mut out = ForceLoopGains {
+            kind: self.kind,
+            ..*gains
+        };
+        for &(key, value) in &self.values {
+            let (_, _, _, set) = GAIN_RULES
+                .iter()
+                .find(|r| r.0 == key)
+                .expect("a key of the table");
+            set(&mut out, value);
+        }
+        out
+    }
+
+    /// The loop of mode `kind` beside other modes, as [`crate::control::Gains::of_mode`] gives
+    /// the gains: `configured` with this table applied for fstsmc (the mode a gains file is
+    /// for) when `configured` is the loop the gains were tuned through, `configured` itself
+    /// otherwise.
+    pub fn for_mode(&self, kind: ControllerKind, configured: &ForceLoopGains) -> ForceLoopGains {
+        if kind == ControllerKind::Fstsmc && configured.kind == self.kind {
+            self.apply_to(configured)
+        } else {
+            *configured
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -147,5 +219,41 @@ mod tests {
         for k in ForceLoopKind::ALL {
             assert_eq!(ForceLoopKind::from_name(k.name()), Some(k));
         }
+    }
+
+    #[test]
+    fn a_gains_file_loop_needs_its_kind_and_gives_only_its_keys() {
+        let read = |text: &str| {
+            let doc: Table = toml::from_str(text).unwrap();
+            let mut problems = Vec::new();
+            let got = TunedLoop::from_document(&doc, &mut problems);
+            (got, problems)
+        };
+        assert_eq!(read("c = 1.0\n"), (None, vec![]));
+        let (got, problems) = read("[force_loop]\nkind = \"flow\"\nk_f = 812.5\n");
+        assert!(problems.is_empty(), "{problems:?}");
+        let got = got.unwrap();
+        assert_eq!(got.values, [("k_f", 812.5)]);
+        let configured = ForceLoopGains {
+            horizon: 2.0,
+            ..ForceLoopGains::default()
+        };
+        let applied = got.apply_to(&configured);
+        assert_eq!(
+            applied,
+            ForceLoopGains {
+                kind: ForceLoopKind::Flow,
+                k_f: 812.5,
+                ..configured
+            }
+        );
+        let keys =
+            |text: &str| -> Vec<String> { read(text).1.into_iter().map(|p| p.key).collect() };
+        assert_eq!(keys("[force_loop]\nk_f = 1.0\n"), ["force_loop.kind"]);
+        assert_eq!(
+            keys("[force_loop]\nkind = \"flow\"\nk_f = -1.0\nkp = 2.0\n"),
+            ["force_loop.k_f", "force_loop.kp"]
+        );
+        assert_eq!(keys("[force_loop]\nkind = \"pd\"\n"), ["force_loop.kind"]);
     }
 }

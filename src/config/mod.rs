@@ -29,7 +29,10 @@ use crate::robust::RoadScenarios;
 use crate::scenario::Scenario;
 use crate::sim::{DEFAULT_DT_S, DEFAULT_TS_S, Limits, Timing};
 use crate::tune::abc::AbcSettings;
+use crate::tune::decision::LOOP_GAINS;
+use crate::tune::space::Param;
 use crate::tune::{CostWeights, Normalize, PAPER_BOUNDS, TuneSettings};
+pub use force_loop::TunedLoop;
 
 /// The valve command limit unless `actuator.u_max` says otherwise [V]: a real servo valve takes
 /// about +-10 V (the paper gives none).
@@ -72,6 +75,10 @@ pub struct Config {
     pub gains: Gains,
     /// The force loop of every active controller and its gains (`[force_loop]`).
     pub force_loop: ForceLoopGains,
+    /// Whether `force_loop.kind` was given (in the file or by `--force-loop`), rather than the
+    /// default: a gains file tuned through another loop is then refused
+    /// ([`Config::check_tuned_loop`]).
+    pub force_loop_given: bool,
     /// Tuning settings.
     pub tune: TuneSettings,
 }
@@ -171,6 +178,27 @@ impl Config {
     /// The controller of mode `kind` with `gains`, designed for the nominal plant.
     pub fn controller(&self, kind: ControllerKind, gains: &Gains) -> AnyController {
         AnyController::new(kind, gains, &self.controller_design())
+    }
+
+    /// Whether the gains of the file `path`, tuned through `tuned.kind`, may run with this
+    /// configuration: not when `force_loop.kind` was given as another loop (the error names
+    /// both). A configuration that gives no loop runs through the file's.
+    pub fn check_tuned_loop(&self, tuned: &TunedLoop, path: &Path) -> Result<(), ConfigError> {
+        if !self.force_loop_given || self.force_loop.kind == tuned.kind {
+            return Ok(());
+        }
+        Err(ConfigError::Invalid {
+            origin: "the configuration and --force-loop".into(),
+            problems: vec![Problem {
+                key: "force_loop.kind".into(),
+                value: format!("\"{}\"", self.force_loop.kind),
+                rule: format!(
+                    "must be \"{tuned}\" with the gains file `{}`, whose gains were tuned through the `{tuned}` force loop (its [force_loop] kind); give --force-loop {tuned}, or no loop to run through the file's",
+                    path.display(),
+                    tuned = tuned.kind
+                ),
+            }],
+        })
     }
 }
 
@@ -451,6 +479,10 @@ pub fn from_table(doc: &Table) -> Result<Config, Vec<Problem>> {
     s.finish(&mut p);
 
     root.known(force_loop::SECTION);
+    let force_loop_given = doc
+        .get(force_loop::SECTION)
+        .and_then(Value::as_table)
+        .is_some_and(|t| t.contains_key("kind"));
     let force_loop = ForceLoopGains::from_document(doc).unwrap_or_else(|problems| {
         p.extend(problems);
         ForceLoopGains::default()
@@ -543,6 +575,7 @@ pub fn from_table(doc: &Table) -> Result<Config, Vec<Problem>> {
         controller,
         gains,
         force_loop,
+        force_loop_given,
         tune,
     })
 }
@@ -720,6 +753,7 @@ fn read_tune(doc: &Table, s: &mut Section, road: RoadKind, p: &mut Vec<Problem>)
             bounds[i] = pair;
         }
     }
+    let loop_bounds = read_loop_bounds(&mut b, p);
     b.finish(p);
     let design = design::read_design(&tune_table, s, scales, p);
     TuneSettings {
@@ -727,23 +761,79 @@ fn read_tune(doc: &Table, s: &mut Section, road: RoadKind, p: &mut Vec<Problem>)
         normalize,
         weights,
         bounds,
+        loop_bounds,
         roads,
         design,
     }
 }
 
-/// Reads a gains file: the eight tuned gains must all be there, the other modes' gains may be.
+/// The search boxes of the model force loops' gains in `[tune.bounds]` (`k_f = { lo, hi, scale
+/// }`, as for the controller gains; default [`LOOP_GAINS`]' boxes). A box must lie within the
+/// range `[force_loop]` admits for its gain, or `tune` would write gains `simulate` cannot read.
+fn read_loop_bounds(b: &mut Section, p: &mut Vec<Problem>) -> [Param; 3] {
+    let mut out = LOOP_GAINS.map(|g| g.bounds);
+    for (slot, g) in out.iter_mut().zip(&LOOP_GAINS) {
+        let Some((lo, hi, scale)) = design::read_bound(b, g.key, p) else {
+            continue;
+        };
+        let rule = force_loop::GAIN_RULES
+            .iter()
+            .find(|r| r.0 == g.key)
+            .map(|r| r.1)
+            .expect("every tuned loop gain has a range");
+        if rule.admits(lo) && rule.admits(hi) {
+            *slot = Param { lo, hi, scale };
+        } else {
+            let range = match rule {
+                Rule::Within(min, max) => format!("[{min}, {max}]"),
+                other => other.describe(),
+            };
+            p.push(Problem {
+                key: format!("tune.bounds.{}", g.key),
+                value: format!("[{lo}, {hi}]"),
+                rule: format!(
+                    "must lie within {range}, the range of `force_loop.{}` [{}]",
+                    g.key, g.unit
+                ),
+            });
+        }
+    }
+    out
+}
+
+/// A gains file as `susp tune` writes it: the gains, and the force loop they were tuned
+/// through when it is a model loop.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GainsFile {
+    /// The gains: the eight tuned keys, and the other modes' given or the paper's defaults.
+    pub gains: Gains,
+    /// Its `[force_loop]` table, if it has one.
+    pub force_loop: Option<TunedLoop>,
+}
+
+/// Reads a gains file's gains (its `[force_loop]` checked, not returned: see
+/// [`load_gains_file`]): the eight tuned gains must all be there, the other modes' gains may be.
 pub fn load_gains(path: &Path) -> Result<Gains, ConfigError> {
+    load_gains_file(path).map(|f| f.gains)
+}
+
+/// Reads a gains file with its `[force_loop]` table.
+pub fn load_gains_file(path: &Path) -> Result<GainsFile, ConfigError> {
     let text = crate::files::read::read_text_capped(path).map_err(|source| ConfigError::Read {
         what: "gains file",
         path: path.to_path_buf(),
         source,
     })?;
-    gains_from_str(&text, path)
+    gains_file_from_str(&text, path)
 }
 
-/// Parses the text of a gains file; `path` names it in messages.
+/// Parses the text of a gains file, returning its gains; `path` names it in messages.
 pub fn gains_from_str(text: &str, path: &Path) -> Result<Gains, ConfigError> {
+    gains_file_from_str(text, path).map(|f| f.gains)
+}
+
+/// Parses the text of a gains file with its `[force_loop]` table; `path` names it in messages.
+pub fn gains_file_from_str(text: &str, path: &Path) -> Result<GainsFile, ConfigError> {
     let doc = text.parse::<Table>().map_err(|e| ConfigError::Parse {
         path: path.to_path_buf(),
         message: e.to_string(),
@@ -751,9 +841,11 @@ pub fn gains_from_str(text: &str, path: &Path) -> Result<Gains, ConfigError> {
     let mut p = Vec::new();
     let mut s = Section::root(&doc);
     let gains = read_gains(&mut s, &Gains::paper(), true, &mut p);
+    s.known(force_loop::SECTION);
+    let force_loop = TunedLoop::from_document(&doc, &mut p);
     s.finish(&mut p);
     if p.is_empty() {
-        Ok(gains)
+        Ok(GainsFile { gains, force_loop })
     } else {
         Err(ConfigError::Invalid {
             origin: format!("the gains file `{}`", path.display()),

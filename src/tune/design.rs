@@ -6,7 +6,8 @@
 //! gain).
 //!
 //! # What one candidate costs
-//! A candidate (the eight tuned FSTSMC gains) runs once per road `r` and plant `d`: the nominal
+//! A candidate (a decision vector of [`super::decision`]: the FSTSMC's gains, and the gains of
+//! the force loop it runs through) runs once per road `r` and plant `d`: the nominal
 //! plant (`d = 0`) and the `N` draws of [`crate::robust::draws`]`(seed, N, spread)`, the same
 //! draws for every candidate of every cycle (common random numbers, so two candidates are
 //! compared on the same plants). The controller keeps the nominal design (`Fd = Ms uc` with the
@@ -36,10 +37,11 @@
 //! ([`crate::scenario::run`]), so results do not depend on the lanes or on the grouping.
 
 use super::cost::{CostSetupError, CostTerms, combine};
+use super::decision::{Candidate, DecisionVector};
 use super::evaluation::{Evaluation, MultiEvaluation};
 use super::problem::Problem;
 use super::settings::{Aggregate, Normalize, TuneSettings};
-use super::space::{Param, SearchSpace, SpaceError};
+use super::space::{SearchSpace, SpaceError};
 use crate::batch::{self, Isa, LaneSpec, RunOutput};
 use crate::control::{AnyController, ControllerDesign, ControllerKind, Gains};
 use crate::metrics::{MetricInfo, Metrics};
@@ -103,7 +105,8 @@ impl Assessment {
 #[derive(Debug, Clone)]
 pub struct DesignProblem {
     controller_design: ControllerDesign,
-    base_gains: Gains,
+    base: Candidate,
+    decision: DecisionVector,
     roads: Vec<DesignRoad>,
     normalize: Normalize,
     weights: [f64; 6],
@@ -132,8 +135,9 @@ pub enum DesignError {
 
 impl DesignProblem {
     /// The problem of the tune `t` on `roads`, the scenarios of its roads, for controllers of
-    /// `controller_design`; the gains other than the eight tuned ones come from `base_gains`.
-    /// Runs the passive reference on every road (scalar).
+    /// `controller_design`, whose force loop decides the decision vector
+    /// ([`DecisionVector::new`]); the gains it does not search come from `base_gains` and
+    /// `controller_design.force_loop`. Runs the passive reference on every road (scalar).
     pub fn new(
         t: &TuneSettings,
         controller_design: ControllerDesign,
@@ -167,16 +171,15 @@ impl DesignProblem {
             d.robust.draws,
             d.robust.spread,
         )?);
-        let space = SearchSpace::new(
-            t.bounds
-                .iter()
-                .zip(d.scales)
-                .map(|(&(lo, hi), scale)| Param { lo, hi, scale })
-                .collect(),
-        )?;
+        let decision = DecisionVector::new(controller_design.force_loop.kind);
+        let space = SearchSpace::new(decision.params(t))?;
         Ok(Self {
             controller_design,
-            base_gains: *base_gains,
+            base: Candidate {
+                gains: *base_gains,
+                force_loop: controller_design.force_loop,
+            },
+            decision,
             roads,
             normalize: t.normalize,
             weights: t.weights.as_array(),
@@ -237,10 +240,22 @@ impl DesignProblem {
         }
     }
 
-    /// The full gains of search coordinates `y`.
-    pub fn gains_of(&self, y: &[f64]) -> Gains {
-        self.base_gains
-            .with_tuned_vector(&self.space.to_physical(y))
+    /// The layout of the decision vector (the loop the candidates run through).
+    pub fn decision(&self) -> DecisionVector {
+        self.decision
+    }
+
+    /// The full candidate (controller and force-loop gains) of search coordinates `y`.
+    pub fn candidate_of(&self, y: &[f64]) -> Candidate {
+        self.decision.apply(&self.base, &self.space.to_physical(y))
+    }
+
+    /// The controller design a candidate runs with: the problem's, with the candidate's loop.
+    fn design_of(&self, c: &Candidate) -> ControllerDesign {
+        ControllerDesign {
+            force_loop: c.force_loop,
+            ..self.controller_design
+        }
     }
 
     /// Whether scoring a candidate reads its metrics (an objective, a constraint or a front);
@@ -249,30 +264,31 @@ impl DesignProblem {
         !(self.objective.is_empty() && self.constraints.is_empty() && self.pareto.is_empty())
     }
 
-    /// Every run of `kind` with each of `gains` (scalar or in lanes): `out[c][r][d]`. Without
-    /// `metrics`, lanes sum only the cost terms (an eighth less work a step) and the outcomes'
-    /// metrics are zeros, for a caller that reads the cost alone.
+    /// Every run of `kind` with each of `candidates` (scalar or in lanes): `out[c][r][d]`.
+    /// Without `metrics`, lanes sum only the cost terms (an eighth less work a step) and the
+    /// outcomes' metrics are zeros, for a caller that reads the cost alone.
     fn run_all(
         &self,
         kind: ControllerKind,
-        gains: &[Gains],
+        candidates: &[Candidate],
         metrics: bool,
     ) -> Vec<Vec<Vec<Outcome>>> {
         let mut out: Vec<Vec<Vec<Outcome>>> =
-            vec![Vec::with_capacity(self.roads.len()); gains.len()];
+            vec![Vec::with_capacity(self.roads.len()); candidates.len()];
         for road in &self.roads {
             let scenario = road.scenarios.for_controller(kind);
             let per_road: Vec<Outcome> = match self.lanes {
                 Some(isa) => {
-                    let specs: Vec<LaneSpec> = gains
+                    let specs: Vec<LaneSpec> = candidates
                         .iter()
-                        .flat_map(|g| {
+                        .flat_map(|c| {
+                            let design = self.design_of(c);
                             self.plants.iter().map(move |draw| {
                                 LaneSpec::new(
                                     scenario,
                                     draw.apply_to(&scenario.plant),
-                                    *g,
-                                    &self.controller_design,
+                                    c.gains,
+                                    &design,
                                 )
                             })
                         })
@@ -296,10 +312,10 @@ impl DesignProblem {
                         Ok(v) => v,
                         // the instruction set was checked when it was chosen and the
                         // structure is one per call: fall back to the scalar runs
-                        Err(_) => self.scalar_runs(scenario, kind, gains),
+                        Err(_) => self.scalar_runs(scenario, kind, candidates),
                     }
                 }
-                None => self.scalar_runs(scenario, kind, gains),
+                None => self.scalar_runs(scenario, kind, candidates),
             };
             for (c, chunk) in per_road.chunks_exact(self.plants.len()).enumerate() {
                 out[c].push(chunk.to_vec());
@@ -312,14 +328,15 @@ impl DesignProblem {
         &self,
         scenario: &Scenario,
         kind: ControllerKind,
-        gains: &[Gains],
+        candidates: &[Candidate],
     ) -> Vec<Outcome> {
-        gains
+        candidates
             .iter()
-            .flat_map(|g| {
+            .flat_map(|c| {
+                let design = self.design_of(c);
                 self.plants.iter().map(move |draw| {
                     let perturbed = scenario.with_plant(draw.apply_to(&scenario.plant));
-                    scalar_run(&perturbed, &self.controller_design, kind, g)
+                    scalar_run(&perturbed, &design, kind, &c.gains)
                 })
             })
             .collect()
@@ -393,10 +410,22 @@ impl DesignProblem {
         }
     }
 
-    /// Runs and scores `kind` with `gains` (the full gains, e.g. the paper's or passive's).
+    /// Runs and scores `kind` with `gains` (the full gains, e.g. the paper's or passive's)
+    /// through the problem's own force loop and its configured gains.
     pub fn assess(&self, kind: ControllerKind, gains: &Gains) -> Assessment {
+        self.assess_candidate(
+            kind,
+            &Candidate {
+                gains: *gains,
+                force_loop: self.base.force_loop,
+            },
+        )
+    }
+
+    /// Runs and scores `kind` with a candidate's gains and force loop.
+    pub fn assess_candidate(&self, kind: ControllerKind, candidate: &Candidate) -> Assessment {
         let runs = self
-            .run_all(kind, std::slice::from_ref(gains), true)
+            .run_all(kind, std::slice::from_ref(candidate), true)
             .pop()
             .unwrap_or_default();
         self.score(runs)
@@ -404,7 +433,7 @@ impl DesignProblem {
 
     /// Runs and scores the FSTSMC at search coordinates `y`.
     pub fn assess_point(&self, y: &[f64]) -> Assessment {
-        self.assess(ControllerKind::Fstsmc, &self.gains_of(y))
+        self.assess_candidate(ControllerKind::Fstsmc, &self.candidate_of(y))
     }
 
     fn assess_batch(&self, points: &[f64], count: usize) -> Vec<Assessment> {
@@ -412,9 +441,12 @@ impl DesignProblem {
             return Vec::new();
         }
         let dim = points.len() / count;
-        let gains: Vec<Gains> = points.chunks_exact(dim).map(|y| self.gains_of(y)).collect();
+        let candidates: Vec<Candidate> = points
+            .chunks_exact(dim)
+            .map(|y| self.candidate_of(y))
+            .collect();
         // the optimizer reads the cost, objectives and violation only
-        self.run_all(ControllerKind::Fstsmc, &gains, self.needs_metrics())
+        self.run_all(ControllerKind::Fstsmc, &candidates, self.needs_metrics())
             .into_iter()
             .map(|runs| self.score(runs))
             .collect()

@@ -1,12 +1,14 @@
 //! Tuning: the one problem trait every optimizer takes ([`problem`], with the outputs of
 //! [`evaluation`]) and the cycle driver they share (`driver`), a generic constrained Artificial Bee Colony ([`abc`]), a multi-objective one
 //! ([`moabc`]) with its [`hypervolume`], log/linear search spaces ([`space`]), the suspension
-//! cost they minimize ([`cost`]), the design problem ([`design`]), what `susp tune` is asked to
+//! cost they minimize ([`cost`]), the decision vector of each force loop ([`decision`]), the
+//! design problem ([`design`]), what `susp tune` is asked to
 //! do ([`settings`]) and its single-objective flow as one call ([`run`], shared by the CLI and
 //! the Python package).
 
 pub mod abc;
 pub mod cost;
+pub mod decision;
 pub mod design;
 pub(crate) mod driver;
 pub mod evaluation;

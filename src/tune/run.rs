@@ -17,7 +17,7 @@ use super::design::{Assessment, DesignError, DesignProblem};
 use super::settings::TuneSettings;
 use super::summary::{self, Summary};
 use crate::batch::Isa;
-use crate::control::{ControllerDesign, ControllerKind, Gains};
+use crate::control::{ControllerDesign, ControllerKind, ForceLoopGains, Gains};
 use crate::metrics::Metrics;
 use crate::road::RoadKind;
 use crate::robust::RoadScenarios;
@@ -80,8 +80,12 @@ pub struct Tuning {
 /// The outcome of [`Tuning::run`]: everything `susp tune` writes and prints.
 #[derive(Debug, Clone)]
 pub struct Tuned {
-    /// The tuned gains: the eight tuned ones from the search, the others the base gains'.
+    /// The tuned gains: those of the decision vector from the search, the others the base
+    /// gains'.
     pub best: Gains,
+    /// The force loop the tuned gains run through, with the loop gains of the decision vector
+    /// from the search (a model loop's `k_f`, ...) and the configured others.
+    pub best_force_loop: ForceLoopGains,
     /// The search (best cost and violation, history, evaluations, whether interrupted).
     pub search: AbcResult,
     /// Passive with the base gains, assessed on every road and plant.
@@ -186,8 +190,8 @@ impl Tuning {
                 evaluations: search.evaluations,
             });
         }
-        let best = problem.gains_of(&search.best_x);
-        let tuned = problem.assess(ControllerKind::Fstsmc, &best);
+        let best = problem.candidate_of(&search.best_x);
+        let tuned = problem.assess_candidate(ControllerKind::Fstsmc, &best);
         let summary = summary::summarize(
             problem,
             &[("passive", &passive), ("paper", &paper), ("tuned", &tuned)],
@@ -204,7 +208,8 @@ impl Tuning {
             passive_metrics: nominal(&passive, ControllerKind::Passive)?,
             paper_metrics: paper.nominal(0).copied(),
             tuned_metrics: nominal(&tuned, ControllerKind::Fstsmc)?,
-            best,
+            best: best.gains,
+            best_force_loop: best.force_loop,
             search,
             passive,
             paper,

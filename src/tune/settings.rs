@@ -1,11 +1,13 @@
 //! What `susp tune` optimizes and how: the cost's terms, weights and normalization, the search
-//! box of the eight FSTSMC gains, the roads, and the ABC's own settings. The configuration reads
+//! box of the eight FSTSMC gains and of the model force loops' gains, the roads, and the ABC's
+//! own settings. The configuration reads
 //! `[tune]` into [`TuneSettings`]; every default is the `Default` here.
 
 use crate::metrics::MetricInfo;
 use crate::road::RoadKind;
 use crate::tune::abc::AbcSettings;
-use crate::tune::space::Scale;
+use crate::tune::decision::LOOP_GAINS;
+use crate::tune::space::{Param, Scale};
 
 /// How the tuning cost's terms are scaled.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -84,6 +86,10 @@ pub struct TuneSettings {
     pub weights: CostWeights,
     /// Search box per gain, in the order of [`crate::control::gains::TUNED_NAMES`] (default [`PAPER_BOUNDS`]).
     pub bounds: [(f64, f64); 8],
+    /// Search box and scale of each model force-loop gain, in the order of
+    /// [`LOOP_GAINS`] (`k_f`, `k_v`, `k_c`; default their `bounds`), searched when the FSTSMC
+    /// runs through a loop that reads it ([`crate::tune::decision::DecisionVector`]).
+    pub loop_bounds: [Param; 3],
     /// Roads the cost sums over (default: the configured road).
     pub roads: Vec<RoadKind>,
     /// Objectives on metrics, constraints, scales, robust draws and the Pareto front (default:
@@ -172,11 +178,21 @@ impl TuneSettings {
             normalize: Normalize::Passive,
             weights: CostWeights::default(),
             bounds: PAPER_BOUNDS,
+            loop_bounds: LOOP_GAINS.map(|g| g.bounds),
             roads: vec![road],
             design: DesignSettings {
                 archive_size: 100,
                 ..DesignSettings::default()
             },
         }
+    }
+
+    /// The search box of the force-loop gain `key` (one of [`LOOP_GAINS`]).
+    pub fn loop_bound(&self, key: &str) -> Param {
+        let i = LOOP_GAINS
+            .iter()
+            .position(|g| g.key == key)
+            .unwrap_or_else(|| panic!("`{key}` is not a tuned force-loop gain"));
+        self.loop_bounds[i]
     }
 }

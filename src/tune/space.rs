@@ -32,7 +32,7 @@ pub struct Param {
 
 impl Param {
     /// A linearly searched parameter in `[lo, hi]`.
-    pub fn linear(lo: f64, hi: f64) -> Self {
+    pub const fn linear(lo: f64, hi: f64) -> Self {
         Self {
             lo,
             hi,
@@ -41,7 +41,7 @@ impl Param {
     }
 
     /// A parameter in `[lo, hi]` searched in `log10`.
-    pub fn log(lo: f64, hi: f64) -> Self {
+    pub const fn log(lo: f64, hi: f64) -> Self {
         Self {
             lo,
             hi,

@@ -675,10 +675,10 @@ fn the_library_tune_writes_what_the_cli_writes() {
         std::fs::read_to_string(out.join("gains.toml")).unwrap(),
         gains_toml(
             &tuned.best,
+            &tuned.best_force_loop,
             &tuned.search,
             &config.tune.roads,
             seed,
-            config.force_loop.kind
         )
     );
     assert_eq!(

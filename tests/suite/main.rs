@@ -18,3 +18,4 @@ mod reliability;
 mod response;
 mod robustness;
 mod tune;
+mod tuned_loops;

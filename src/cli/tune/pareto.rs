@@ -27,8 +27,10 @@ use crate::io::csv_out::format_number;
 use crate::io::figure::front::{Front, Mark, front2, front3};
 use crate::io::figure::style::REFERENCE;
 use crate::io::figure::{Axis, Format, Marker, Series, Unit};
+use crate::io::report::tune::force_loop_table;
 use crate::road::RoadKind;
 use crate::tune::abc::Neighbour;
+use crate::tune::decision::Candidate;
 use crate::tune::design::{Assessment, DesignProblem};
 use crate::tune::evaluation::pareto_dominates;
 use crate::tune::moabc::{self, MoabcRecord, MoabcSettings};
@@ -169,26 +171,27 @@ pub(super) fn run(
             .map(|p| problem.assess_point(&p.x))
             .collect()
     });
-    let gains: Vec<Gains> = points.iter().map(|p| problem.gains_of(&p.x)).collect();
+    let candidates: Vec<Candidate> = points.iter().map(|p| problem.candidate_of(&p.x)).collect();
     let objectives: Vec<Vec<f64>> = points.iter().map(|p| p.objectives.clone()).collect();
     let knee_index = knee(&objectives).unwrap_or(0);
 
     written.push(atomic::write_bytes(
         &out.join("pareto.csv"),
-        pareto_csv(problem, &gains, &objectives, &assessed).as_bytes(),
+        pareto_csv(problem, &candidates, &objectives, &assessed).as_bytes(),
     )?);
     let dir = out.join("pareto");
     std::fs::create_dir_all(&dir)?;
-    for (k, g) in gains.iter().enumerate() {
+    for (k, c) in candidates.iter().enumerate() {
         let mut text = format!(
             "# front point {} of `susp tune --pareto {}`: objectives {:?} (read with `susp simulate --gains FILE`)\n",
             k + 1,
             keys.join(","),
             objectives[k]
         );
-        for (name, value) in TUNED_NAMES.iter().zip(g.tuned_vector()) {
+        for (name, value) in TUNED_NAMES.iter().zip(c.gains.tuned_vector()) {
             let _ = writeln!(text, "{name} = {value:?}");
         }
+        text.push_str(&force_loop_table(&c.force_loop));
         written.push(atomic::write_bytes(
             &dir.join(format!("point-{}.toml", k + 1)),
             text.as_bytes(),
@@ -343,7 +346,7 @@ pub(super) fn run(
             text,
             "wrote {} and {} gains files in {}",
             out.join("pareto.png").display(),
-            gains.len(),
+            candidates.len(),
             dir.display()
         );
         emit(&text)?;
@@ -370,18 +373,20 @@ pub fn history_csv(history: &[MoabcRecord]) -> String {
     text
 }
 
-/// pareto.csv: one row per front point: its number, the eight gains, every objective
-/// normalized (the optimizer's value) and per road in its unit (nominal plant), every
+/// pareto.csv: one row per front point: its number, its decision vector
+/// ([`crate::tune::decision`]), every objective normalized (the optimizer's value) and per road
+/// in its unit (nominal plant), every
 /// constrained metric per road (worst over the plants), and `feasible`.
 fn pareto_csv(
     problem: &DesignProblem,
-    gains: &[Gains],
+    candidates: &[Candidate],
     objectives: &[Vec<f64>],
     assessed: &[Assessment],
 ) -> String {
     let roads: Vec<&str> = problem.roads().iter().map(|r| r.kind.name()).collect();
+    let decision = problem.decision();
     let mut header: Vec<String> = vec!["point".into()];
-    header.extend(TUNED_NAMES.iter().map(|s| s.to_string()));
+    header.extend(decision.names().iter().map(|s| s.to_string()));
     for info in problem.pareto_objectives() {
         header.push(format!("{}_normalized", info.key));
         for road in &roads {
@@ -395,9 +400,9 @@ fn pareto_csv(
     }
     header.push("feasible".into());
     let mut text = header.join(",") + "\n";
-    for (k, ((g, f), a)) in gains.iter().zip(objectives).zip(assessed).enumerate() {
+    for (k, ((c, f), a)) in candidates.iter().zip(objectives).zip(assessed).enumerate() {
         let mut line = format!("{}", k + 1);
-        for v in g.tuned_vector() {
+        for v in decision.of(c) {
             let _ = write!(line, ",{v:?}");
         }
         for (i, info) in problem.pareto_objectives().iter().enumerate() {

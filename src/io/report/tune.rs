@@ -2,23 +2,24 @@
 //! summary table of the tuned gains against passive and the paper's.
 
 use super::{align, fmt_num};
-use crate::control::Gains;
 use crate::control::force_loop::ForceLoopKind;
 use crate::control::gains::TUNED_NAMES;
+use crate::control::{ForceLoopGains, Gains};
 use crate::io::csv_out::format_number;
 use crate::road::RoadKind;
 use crate::tune::abc::{AbcResult, CycleRecord};
+use crate::tune::decision::DecisionVector;
 use crate::tune::summary::Summary;
 
-/// The gains file: the eight tuned keys at the top level, as `simulate --gains` reads them.
-/// A model-based `force_loop` (not the paper's PID) is named in a comment: the gains were tuned
-/// through it and mean something only through it.
+/// The gains file: the eight tuned keys at the top level, as `simulate --gains` reads them,
+/// then, for a model-based `force_loop` (not the paper's PID), its [`force_loop_table`]: the
+/// gains were tuned through it and mean something only through it (a comment says so).
 pub fn gains_toml(
     best: &Gains,
+    force_loop: &ForceLoopGains,
     result: &AbcResult,
     roads: &[RoadKind],
     seed: u64,
-    force_loop: ForceLoopKind,
 ) -> String {
     let mut text = String::from(
         "# FSTSMC gains found by `susp tune` (read them with `susp simulate --gains FILE`)\n",
@@ -36,11 +37,10 @@ pub fn gains_toml(
             ""
         }
     ));
-    if force_loop != ForceLoopKind::Pid {
+    if force_loop.kind != ForceLoopKind::Pid {
         text.push_str(&format!(
-            "# tuned through the `{}` force loop: run them with `[force_loop] kind = \"{}\"`\n",
-            force_loop.name(),
-            force_loop.name()
+            "# tuned through the `{}` force loop, whose tuned gains are in [force_loop] below: simulate, compare and figures --gains run them through it (kp, ki, kd are not read by it)\n",
+            force_loop.kind.name(),
         ));
     }
     if !result.is_feasible() {
@@ -52,6 +52,21 @@ pub fn gains_toml(
     for (name, value) in TUNED_NAMES.iter().zip(best.tuned_vector()) {
         // Debug formatting of f64 is the shortest text that reads back to the same bits.
         text.push_str(&format!("{name} = {value:?}\n"));
+    }
+    text.push_str(&force_loop_table(force_loop));
+    text
+}
+
+/// The `[force_loop]` table of a gains file tuned through a model loop: its `kind` and the loop
+/// gains of its decision vector ([`DecisionVector::loop_gains`]), read back by
+/// [`crate::config::TunedLoop`]. Empty for the paper's PID, whose gains are top-level keys.
+pub fn force_loop_table(force_loop: &ForceLoopGains) -> String {
+    if force_loop.kind == ForceLoopKind::Pid {
+        return String::new();
+    }
+    let mut text = format!("\n[force_loop]\nkind = \"{}\"\n", force_loop.kind.name());
+    for g in DecisionVector::new(force_loop.kind).loop_gains() {
+        text.push_str(&format!("{} = {:?}\n", g.key, (g.get)(force_loop)));
     }
     text
 }
