@@ -38,7 +38,7 @@ pub struct Cli {
 enum Command {
     /// Run a controller and the passive baseline on one road; write CSVs, a figure and metrics.
     Simulate(simulate::SimulateArgs),
-    /// Tune the eight FSTSMC gains with the Artificial Bee Colony.
+    /// Tune the FSTSMC gains (and a model force loop's) with the Artificial Bee Colony.
     Tune(tune::TuneArgs),
     /// Run every controller on every road against passive; write a comparison table and figures.
     Compare(compare::CompareArgs),
