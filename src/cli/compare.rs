@@ -49,7 +49,8 @@ pub struct CompareArgs {
           value_parser = clap::builder::PossibleValuesParser::new(RoadKind::NAMES))]
     pub roads: Vec<String>,
     /// A gains TOML (as `susp tune` writes it) for fstsmc; the other controllers keep the
-    /// `[gains]` of the config.
+    /// `[gains]` of the config. Its `[force_loop]`, if any, is the loop every controller runs
+    /// through, with its loop gains for fstsmc alone.
     #[arg(long, value_name = "FILE")]
     pub gains: Option<PathBuf>,
     /// Worker threads (default: all cores). The results do not depend on it.

@@ -55,7 +55,8 @@ pub struct FiguresArgs {
     /// Output format.
     #[arg(long, value_enum, default_value_t = FormatArg::Svg)]
     pub format: FormatArg,
-    /// A gains TOML (as `susp tune` writes it) for fstsmc; replaces the `[gains]` of the config.
+    /// A gains TOML (as `susp tune` writes it) for fstsmc; replaces the `[gains]` of the config,
+    /// and its `[force_loop]`, if any, the configured loop's kind and the gains it gives.
     #[arg(long, value_name = "FILE")]
     pub gains: Option<PathBuf>,
     #[command(flatten)]

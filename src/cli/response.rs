@@ -90,7 +90,8 @@ pub struct ResponseArgs {
     #[arg(long, value_name = "SECONDS", default_value_t = DEFAULT_MAX_DWELL_S, allow_negative_numbers = true)]
     pub max_dwell: f64,
     /// A gains TOML (as `susp tune` writes it) for fstsmc; the other controllers keep the
-    /// `[gains]` of the config.
+    /// `[gains]` of the config. Its `[force_loop]`, if any, is the loop every controller runs
+    /// through, with its loop gains for fstsmc alone.
     #[arg(long, value_name = "FILE")]
     pub gains: Option<PathBuf>,
     /// Worker threads (default: all cores). The results do not depend on it.

@@ -31,7 +31,8 @@ pub struct SimulateArgs {
     /// Controller: passive, pid, smc, stsmc or fstsmc (overrides `controller.kind`; default fstsmc).
     #[arg(long, value_parser = clap::builder::PossibleValuesParser::new(ControllerKind::NAMES))]
     pub controller: Option<String>,
-    /// A gains TOML (as `susp tune` writes it); replaces the `[gains]` of the config.
+    /// A gains TOML (as `susp tune` writes it); replaces the `[gains]` of the config, and its
+    /// `[force_loop]`, if any, the configured loop's kind and the gains it gives.
     #[arg(long, value_name = "FILE")]
     pub gains: Option<PathBuf>,
     /// Seed of the random road (overrides `road.random.seed`).

@@ -58,7 +58,8 @@ pub struct TuneArgs {
     /// Worker threads (default: all cores). The result does not depend on it.
     #[arg(long, value_parser = clap::value_parser!(u64).range(1..=1024))]
     pub threads: Option<u64>,
-    /// Gains for the modes and keys not tuned (a gains TOML; default the `[gains]` of the config).
+    /// Gains for the modes and keys not tuned (a gains TOML, its `[force_loop]` not applied;
+    /// default the `[gains]` of the config).
     #[arg(long, value_name = "FILE")]
     pub gains: Option<PathBuf>,
     /// Robust tuning: run each candidate on the nominal plant and N perturbed plants

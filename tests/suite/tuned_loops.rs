@@ -254,20 +254,30 @@ fn a_tune_through_flow_tunes_k_f_and_simulate_reads_it_back() {
         "{stderr}"
     );
 
-    // the loop gains ride in the lanes: one scalar lane on one thread gives the same file
-    let (scalar, _) = susp_ok(
-        dir.path(),
-        "tune-scalar",
-        &[&tune[..], &["--lanes", "1", "--threads", "1"]].concat(),
-    );
-    assert_eq!(
-        std::fs::read(scalar.join("gains.toml")).unwrap(),
-        text.as_bytes()
-    );
-    assert_eq!(
-        std::fs::read(scalar.join("history.csv")).unwrap(),
-        std::fs::read(out.join("history.csv")).unwrap()
-    );
+    // the loop gains ride in the lanes: one scalar lane on one thread, and every lane width this
+    // CPU has, give the same files
+    let mut widths: Vec<usize> = susp::batch::Isa::available()
+        .iter()
+        .map(|isa| isa.width())
+        .collect();
+    widths.sort_unstable();
+    widths.dedup();
+    for width in widths {
+        let lanes = width.to_string();
+        let threads = if width == 1 { "1" } else { "2" };
+        let (other, _) = susp_ok(
+            dir.path(),
+            &format!("tune-{width}"),
+            &[&tune[..], &["--lanes", &lanes, "--threads", threads]].concat(),
+        );
+        for file in ["gains.toml", "history.csv"] {
+            assert_eq!(
+                std::fs::read(other.join(file)).unwrap(),
+                std::fs::read(out.join(file)).unwrap(),
+                "{file} on {width} lanes"
+            );
+        }
+    }
 }
 
 /// A hand-written gains file's `[force_loop]` applies its kind and the keys it gives on top of
