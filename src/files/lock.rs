@@ -3,8 +3,14 @@
 //! The lock is `File::try_lock` (flock on Unix, LockFileEx on Windows) on `<dir>/.susp.lock`,
 //! held for the whole run and released by the OS when the process ends, however it ends (a
 //! SIGKILL included), so a stale lock cannot outlive its run. A second run into the same folder
-//! does not wait: it fails at once, naming the folder and the process holding it. The lock file
-//! stays in the folder (removing it would let a third run lock a different file).
+//! does not wait: it fails at once, naming the folder and the process holding it.
+//!
+//! A run that ends normally removes the lock file, so the folder holds only what was asked for
+//! (on Unix; elsewhere the file stays and is taken over by the next run). Removing it opens a
+//! race, closed the usual way: the holder unlinks the file *while* still holding its lock, and a
+//! run that has just locked a file checks that the path still names that file (same device and
+//! inode) and otherwise starts over, so two runs can never hold locks on two different files of
+//! one folder. A killed run leaves its file, which the next run takes over.
 
 use std::fs::{File, OpenOptions, TryLockError};
 use std::io::{self, Read, Seek, Write};
@@ -17,7 +23,7 @@ pub const LOCK_FILE: &str = ".susp.lock";
 #[derive(Debug)]
 #[must_use = "the folder is unlocked as soon as the lock is dropped"]
 pub struct DirLock {
-    _file: File,
+    file: File,
     path: PathBuf,
 }
 
@@ -27,6 +33,38 @@ impl DirLock {
         &self.path
     }
 }
+
+impl Drop for DirLock {
+    /// Removes the lock file while the lock is still held (Unix; module doc), then the file's
+    /// closing releases the lock.
+    fn drop(&mut self) {
+        if cfg!(unix) && names_this_file(&self.file, &self.path) {
+            // best effort: a file that cannot be removed is taken over by the next run
+            let _ = std::fs::remove_file(&self.path);
+        }
+    }
+}
+
+/// Whether `path` still names the open `file` (same device and inode on Unix; always on other
+/// systems, which do not remove the lock file).
+fn names_this_file(file: &File, path: &Path) -> bool {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::MetadataExt;
+        match (file.metadata(), std::fs::metadata(path)) {
+            (Ok(a), Ok(b)) => a.dev() == b.dev() && a.ino() == b.ino(),
+            _ => false,
+        }
+    }
+    #[cfg(not(unix))]
+    {
+        let _ = (file, path);
+        true
+    }
+}
+
+/// Attempts before [`lock_dir`] gives up on a lock file that keeps being replaced under it.
+const LOCK_ATTEMPTS: usize = 100;
 
 /// Why a folder could not be locked.
 #[derive(Debug, thiserror::Error)]
@@ -60,34 +98,47 @@ pub fn lock_dir(dir: &Path) -> Result<DirLock, LockError> {
         dir: dir.to_path_buf(),
         source,
     };
-    let mut file = OpenOptions::new()
-        .read(true)
-        .write(true)
-        .create(true)
-        .truncate(false)
-        .open(&path)
-        .map_err(io_err)?;
-    match file.try_lock() {
-        Ok(()) => {}
-        Err(TryLockError::WouldBlock) => {
-            let mut text = String::new();
-            let holder = file
-                .read_to_string(&mut text)
-                .ok()
-                .and_then(|_| text.trim().parse().ok());
-            return Err(LockError::Busy {
-                dir: dir.to_path_buf(),
-                holder,
-            });
+    let mut attempt = 0;
+    let mut file = loop {
+        let mut file = OpenOptions::new()
+            .read(true)
+            .write(true)
+            .create(true)
+            .truncate(false)
+            .open(&path)
+            .map_err(io_err)?;
+        match file.try_lock() {
+            Ok(()) => {}
+            Err(TryLockError::WouldBlock) => {
+                let mut text = String::new();
+                let holder = file
+                    .read_to_string(&mut text)
+                    .ok()
+                    .and_then(|_| text.trim().parse().ok());
+                return Err(LockError::Busy {
+                    dir: dir.to_path_buf(),
+                    holder,
+                });
+            }
+            Err(TryLockError::Error(e)) => return Err(io_err(e)),
         }
-        Err(TryLockError::Error(e)) => return Err(io_err(e)),
-    }
+        // a holder that ended may have removed this file between our open and our lock
+        if names_this_file(&file, &path) {
+            break file;
+        }
+        attempt += 1;
+        if attempt == LOCK_ATTEMPTS {
+            return Err(io_err(io::Error::other(
+                "the lock file keeps being replaced by other runs",
+            )));
+        }
+    };
     // Only the holder writes, so a reader sees the holder's pid (or an empty file briefly).
     file.set_len(0)
         .and_then(|()| file.rewind())
         .and_then(|()| writeln!(file, "{}", std::process::id()))
         .map_err(io_err)?;
-    Ok(DirLock { _file: file, path })
+    Ok(DirLock { file, path })
 }
 
 #[cfg(test)]
@@ -109,5 +160,29 @@ mod tests {
         drop(first);
         let again = lock_dir(dir.path()).unwrap();
         assert!(again.path().ends_with(LOCK_FILE));
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn a_released_lock_leaves_no_file_and_a_replaced_one_is_not_trusted() {
+        let dir = tempfile::tempdir().unwrap();
+        let lock = lock_dir(dir.path()).unwrap();
+        let path = lock.path().to_path_buf();
+        assert!(path.exists());
+        drop(lock);
+        assert!(!path.exists(), "the lock file outlived its run");
+        // a file whose path now names another file is not the folder's lock any more
+        let lock = lock_dir(dir.path()).unwrap();
+        let held = lock.file.try_clone().unwrap();
+        std::fs::remove_file(&path).unwrap();
+        std::fs::write(&path, "").unwrap();
+        assert!(!names_this_file(&held, &path));
+        // and the holder leaves the newcomer's file alone when it ends
+        drop(lock);
+        assert!(path.exists());
+        // a stale file (a killed run's) is taken over, then removed
+        let taken = lock_dir(dir.path()).unwrap();
+        drop(taken);
+        assert!(!path.exists());
     }
 }

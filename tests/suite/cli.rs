@@ -62,10 +62,9 @@ fn files_in(dir: &Path) -> Vec<String> {
     let Ok(entries) = std::fs::read_dir(dir) else {
         return Vec::new();
     };
-    // the run's lock file stays in the folder (see `susp::files::lock`); it is not an output
+    // the run's lock file is removed when it ends (`susp::files::lock`), so every name counts
     let mut names: Vec<String> = entries
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .filter(|name| name != susp::files::lock::LOCK_FILE)
         .collect();
     names.sort();
     names

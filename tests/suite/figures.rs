@@ -36,7 +36,6 @@ fn figures_writes_every_file_in_both_formats() {
     let mut listed: Vec<String> = std::fs::read_dir(&out)
         .unwrap()
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .filter(|name| name != susp::files::lock::LOCK_FILE)
         .collect();
     listed.sort();
     let mut expected: Vec<String> = names
