@@ -100,9 +100,11 @@ pub fn run(args: &LimitArgs) -> anyhow::Result<()> {
         )),
         other => InputError(other.to_string()),
     })?;
+    // bad bounds are refused before the output folder is made
+    let inputs = inputs(&config, &problem, args)?;
     let out = &args.common.out;
     let _out_lock = prepare_out_dir(out)?;
-    let study = compute(&config, &problem, args)?;
+    let study = compute(&config, &problem, args, inputs)?;
 
     let mut written = Vec::new();
     let csv_path = out.join("limit.csv");
@@ -140,8 +142,17 @@ fn load(args: &LimitArgs) -> anyhow::Result<Config> {
     Ok(config::load(args.common.config.as_deref(), &edits)?)
 }
 
-/// Everything `susp limit` reports.
-fn compute(config: &Config, problem: &H2Problem, args: &LimitArgs) -> anyhow::Result<LimitStudy> {
+/// The checked bounds of a run: passive's RMS values, the tyre and deflection bounds, the
+/// valve bound and the u_max it defaults from.
+struct Inputs {
+    passive: crate::analysis::StationaryRms,
+    bounds: RmsBounds,
+    valve_bound_v: f64,
+    u_max_v: f64,
+}
+
+/// The bounds asked for (default passive's; the valve's u_max / 3), each checked.
+fn inputs(config: &Config, problem: &H2Problem, args: &LimitArgs) -> anyhow::Result<Inputs> {
     let passive = problem.passive().map_err(|e| RunFailed(e.to_string()))?;
     let bounds = RmsBounds {
         tyre_load_ratio: args.tyre_bound.unwrap_or(passive.tyre_load_ratio),
@@ -168,6 +179,27 @@ fn compute(config: &Config, problem: &H2Problem, args: &LimitArgs) -> anyhow::Re
         )
         .into());
     }
+    Ok(Inputs {
+        passive,
+        bounds,
+        valve_bound_v,
+        u_max_v,
+    })
+}
+
+/// Everything `susp limit` reports.
+fn compute(
+    config: &Config,
+    problem: &H2Problem,
+    args: &LimitArgs,
+    inputs: Inputs,
+) -> anyhow::Result<LimitStudy> {
+    let Inputs {
+        passive,
+        bounds,
+        valve_bound_v,
+        u_max_v,
+    } = inputs;
     let weights = grid_weights();
     let grid = problem
         .front(&weights, &weights)

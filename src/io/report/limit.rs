@@ -317,10 +317,13 @@ pub fn limit_text(study: &LimitStudy) -> String {
         hydraulic_text(&mut t, study, h);
     }
     if !study.measured.is_empty() {
-        t.push_str(
+        t.push_str(if study.hydraulic.is_some() {
             "\n## Measured on the random road\n\n| controller | RMS body accel | RMS tyre load \
-             | RMS defl [mm] | least possible at these | distance to the limit |",
-        );
+             | RMS defl [mm] | ideal actuator's limit at these | distance to it |"
+        } else {
+            "\n## Measured on the random road\n\n| controller | RMS body accel | RMS tyre load \
+             | RMS defl [mm] | least possible at these | distance to the limit |"
+        });
         if study.hydraulic.is_some() {
             t.push_str(" RMS valve [V] | hydraulic limit at these | distance to it |");
         }
@@ -396,8 +399,9 @@ fn hydraulic_text(t: &mut String, study: &LimitStudy, h: &HydraulicStudy) {
             let k = l.point.gain;
             t.push_str(&format!(
                 "{} m/s^2 ({}), reached by LQR of the valve command with rho_tyre = {}, \
-                 rho_defl = {}, rho_valve = {}, K = [{}, {}, {}, {}, {}, {}] (V/m, V s/m, V/m, \
-                 V s/m, V/N, V/m on xs - xu, vs, xu - xr, vu, Fa, xv)\n",
+                 rho_defl = {}, rho_valve = {}, u = -K z with K = [{}, {}, {}, {}, {}, {}] on \
+                 z = [xs - xu, vs, xu - xr, vu, Fa, xv] (V/m, V s/m, V/m, V s/m, V/N, V/m): a \
+                 bound on what any controller can do, not a design for the clamped valve\n",
                 fmt_num(l.point.rms.body_accel_m_s2),
                 versus_ideal(l.point.rms.body_accel_m_s2),
                 fmt_num(w.rho_tyre),
@@ -411,6 +415,10 @@ fn hydraulic_text(t: &mut String, study: &LimitStudy, h: &HydraulicStudy) {
                 fmt_num(k[5]),
             ));
         }
+        Err(AnalysisError::InfeasibleValveBound { .. }) => t.push_str(
+            "none: no controller meets the three bounds together, because the valve cannot pass \
+             the flow this tyre load and deflection need; raise --valve-bound\n",
+        ),
         Err(e) => t.push_str(&format!("none: {e}\n")),
     }
     t.push_str(
