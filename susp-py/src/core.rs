@@ -30,6 +30,7 @@ use susp::robust::{self, RoadScenarios, UNCERTAIN_NAMES};
 use susp::sim::{Divergence, Observer, Sample};
 use susp::tune::abc::CycleRecord;
 use susp::tune::cost::CostSetupError;
+use susp::tune::decision::DecisionVector;
 use susp::tune::design::DesignError;
 use susp::tune::run::TuneError;
 
@@ -230,13 +231,31 @@ pub struct Setup {
     pub gains: Gains,
 }
 
-/// Reads the configuration with its overrides, then the gains.
+/// Reads the configuration with its overrides, then the gains; a gains file's `[force_loop]`
+/// (the loop it was tuned through) sets the configured loop and its gains, and a configuration
+/// that names another loop is bad input naming both
+/// ([`susp::config::Config::check_tuned_loop`]).
 pub fn setup(
     source: &ConfigSource,
     overrides: &[Override],
     gains: &GainsSource,
 ) -> Result<Setup, InputError> {
-    let config = load_config(source, overrides)?;
+    let mut config = load_config(source, overrides)?;
+    if let GainsSource::File(path) = gains {
+        // a file tuned through a model loop runs through it, with its loop gains, as
+        // `susp simulate --gains` does
+        let file = config::load_gains_file(path).map_err(InputError::from_config)?;
+        if let Some(tuned) = &file.force_loop {
+            config
+                .check_tuned_loop(tuned, path)
+                .map_err(InputError::from_config)?;
+            config.force_loop = tuned.apply_to(&config.force_loop);
+        }
+        return Ok(Setup {
+            config,
+            gains: file.gains,
+        });
+    }
     let gains = resolve_gains(&config, gains)?;
     Ok(Setup { config, gains })
 }
@@ -429,6 +448,9 @@ pub struct ConstraintRow {
 pub struct TuneOutcome {
     /// The tuned gains (the eight tuned ones; the others are the base gains').
     pub best: Gains,
+    /// Through a model force loop, its kind and the loop gains the search tuned (the
+    /// `[force_loop]` table of the CLI's gains.toml); `None` through the paper's PID.
+    pub force_loop: Option<(&'static str, Vec<(&'static str, f64)>)>,
     /// Its cost.
     pub best_cost: f64,
     /// Cost of the paper's gains under the same cost (+inf if they diverge).
@@ -515,8 +537,20 @@ pub fn tune(
                 })
             })
             .collect();
+        let tuned_loop = DecisionVector::new(t.best_force_loop.kind);
+        let force_loop = (!tuned_loop.loop_gains().is_empty()).then(|| {
+            (
+                t.best_force_loop.kind.name(),
+                tuned_loop
+                    .loop_gains()
+                    .iter()
+                    .map(|g| (g.key, (g.get)(&t.best_force_loop)))
+                    .collect(),
+            )
+        });
         Ok(TuneOutcome {
             best: t.best,
+            force_loop,
             best_cost: t.search.best_cost,
             paper_cost: t.paper.cost,
             passive_cost: t.passive.cost,

@@ -342,6 +342,17 @@ fn tune<'py>(
     let t = result.map_err(|f| failure(py, f))?;
     let out = PyDict::new(py);
     out.set_item("gains", gains_dict(py, &t.best)?)?;
+    match &t.force_loop {
+        Some((kind, values)) => {
+            let table = PyDict::new(py);
+            table.set_item("kind", *kind)?;
+            for (key, value) in values {
+                table.set_item(*key, *value)?;
+            }
+            out.set_item("force_loop", table)?;
+        }
+        None => out.set_item("force_loop", py.None())?,
+    }
     let history = PyDict::new(py);
     let column =
         |f: &dyn Fn(&core::HistoryRow) -> f64| -> Vec<f64> { t.history.iter().map(f).collect() };

@@ -90,3 +90,43 @@ def test_a_front_is_refused_naming_the_cli():
     config = DESIGN + '[tune.pareto]\nobjectives = ["weighted_rms_accel_m_s2", "rms_tire_load_ratio"]\n'
     with pytest.raises(susp.ConfigError, match=r"tune\.pareto.*susp tune --pareto"):
         susp.tune(config=config, cycles=1)
+
+
+def test_a_tune_through_a_model_loop_returns_the_tuned_loop_gains(cli, tmp_path):
+    # through flow the search tunes k_f in place of kp, ki, kd; the result carries it as the
+    # CLI's gains.toml does, and through the paper's PID there is none
+    config = tmp_path / "flow.toml"
+    config.write_text(BASE + '[force_loop]\nkind = "flow"\n')
+    done = cli.run("tune", "--config", str(config), "--cycles", "1")
+    assert done.returncode in (0, 1), done.stderr
+    result = susp.tune(config=config, cycles=1)
+    text = (cli.out / "gains.toml").read_text()
+    top, table = text.split("\n[force_loop]\n")
+    written = {}
+    for line in table.splitlines():
+        if "=" in line:
+            key, value = (part.strip() for part in line.split("=", 1))
+            written[key] = value.strip('"') if key == "kind" else float(value)
+    assert result.force_loop == written
+    assert result.force_loop["kind"] == "flow" and set(result.force_loop) == {"kind", "k_f"}
+    assert 10.0 <= result.force_loop["k_f"] <= 2000.0
+    top_gains = {}
+    for line in top.splitlines():
+        if "=" in line and not line.lstrip().startswith("#"):
+            key, value = (part.strip() for part in line.split("=", 1))
+            top_gains[key] = float(value)
+    assert {k: top_gains[k] for k in susp.TUNED_GAINS} == result.gains
+    # and it runs as given back
+    k_f = result.force_loop["k_f"]
+    run = susp.simulate(
+        config=BASE + f'[force_loop]\nkind = "flow"\nk_f = {k_f!r}\n', gains=result.gains
+    )
+    # the CLI's gains file gives the same run, its loop applied; a config naming another loop
+    # is refused naming both
+    from_file = susp.simulate(config=BASE, gains=cli.out / "gains.toml")
+    assert from_file.metrics == run.metrics
+    with pytest.raises(susp.ConfigError, match=r"force_loop\.kind.*flow"):
+        susp.simulate(
+            config=BASE + '[force_loop]\nkind = "backstepping"\n', gains=cli.out / "gains.toml"
+        )
+    assert susp.tune(config=BASE, cycles=1).force_loop is None

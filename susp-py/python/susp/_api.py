@@ -287,6 +287,11 @@ class TuneResult:
             key, bound, the tuned gains' worst value over the plants, holds), notes and text
             (the CLI's summary table and sentences), and the metrics of passive, paper and
             tuned gains on the first tuned road.
+        force_loop: through a model force loop (``force_loop="flow"`` or ``"backstepping"``),
+            its ``kind`` and the loop gains the search tuned in their place of kp, ki, kd
+            (``k_f``; ``k_f``, ``k_v``, ``k_c``): the ``[force_loop]`` table of the CLI's
+            gains.toml, to run them with ``config={"force_loop": result.force_loop}``.
+            ``None`` through the paper's PID.
     """
 
     gains: dict[str, float]
@@ -294,6 +299,7 @@ class TuneResult:
     summary: dict[str, Any]
     #: The address of the Dask worker that ran it (``susp.dask.tune_many``), else ``None``.
     worker: str | None = None
+    force_loop: dict[str, Any] | None = None
 
 
 def tune(
@@ -352,7 +358,10 @@ def _tune_args(
 
 def _tune_native(**args: Any) -> tuple[TuneResult, BaseException | None]:
     out = _native.tune(**args)
-    return TuneResult(out["gains"], out["history"], out["summary"]), out["interrupt"]
+    result = TuneResult(
+        out["gains"], out["history"], out["summary"], force_loop=out["force_loop"]
+    )
+    return result, out["interrupt"]
 
 
 # ---------------------------------------------------------------------------------------------
