@@ -13,13 +13,15 @@ use clap::Args;
 use rayon::prelude::*;
 
 use super::output::{emit, note};
-use super::{CommonArgs, InputError, Overrides, RunFailed, prepare_out_dir};
+use super::{
+    CommonArgs, InputError, Overrides, RunFailed, load_config_with_tuned_loop, prepare_out_dir,
+};
 use crate::analysis::{
     AnalysisError, H2Problem, HydraulicBounds, HydraulicH2Problem, RmsBounds, distance_to_limit,
     measured_rms,
 };
-use crate::config::{self, Config, Edit};
-use crate::control::ControllerKind;
+use crate::config::{self, Config, TunedLoop};
+use crate::control::{AnyController, ControllerKind, Gains};
 use crate::files::atomic;
 use crate::io::figure::front::Mark;
 use crate::io::figure::limit::LimitFront;
@@ -75,6 +77,11 @@ pub struct LimitArgs {
     #[arg(long, value_delimiter = ',', value_name = "LIST",
           value_parser = clap::builder::PossibleValuesParser::new(ControllerKind::NAMES))]
     pub controllers: Vec<String>,
+    /// A gains TOML (as `susp tune` writes it) for fstsmc's run; the other controllers keep
+    /// the `[gains]` of the config. Its `[force_loop]`, if any, is the loop every run goes
+    /// through, with its loop gains for fstsmc alone (as in `susp compare`).
+    #[arg(long, value_name = "FILE")]
+    pub gains: Option<std::path::PathBuf>,
     /// The actuator of those runs (overrides `actuator.kind`).
     #[arg(long, value_parser = clap::builder::PossibleValuesParser::new(ActuatorKind::NAMES))]
     pub actuator: Option<String>,
@@ -93,7 +100,7 @@ pub struct LimitArgs {
 /// Runs `susp limit`.
 pub fn run(args: &LimitArgs) -> anyhow::Result<()> {
     let started = Instant::now();
-    let config = load(args)?;
+    let (config, fstsmc_gains, tuned_loop) = load(args)?;
     let problem = H2Problem::new(&config.vehicle, &config.random).map_err(|e| match e {
         AnalysisError::UnsupportedWaviness { .. } => InputError(format!(
             "{e}; set road.random.w = 2 for `susp limit` (other waviness: not computed)"
@@ -104,7 +111,14 @@ pub fn run(args: &LimitArgs) -> anyhow::Result<()> {
     let inputs = inputs(&config, &problem, args)?;
     let out = &args.common.out;
     let _out_lock = prepare_out_dir(out)?;
-    let study = compute(&config, &problem, args, inputs)?;
+    let study = compute(
+        &config,
+        &problem,
+        args,
+        inputs,
+        &fstsmc_gains,
+        tuned_loop.as_ref(),
+    )?;
 
     let mut written = Vec::new();
     let csv_path = out.join("limit.csv");
@@ -132,14 +146,13 @@ pub fn run(args: &LimitArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
-fn load(args: &LimitArgs) -> anyhow::Result<Config> {
-    let mut overrides = Overrides::default();
-    args.common.apply_to(&mut overrides);
-    let mut edits = overrides.edits();
-    if let Some(kind) = &args.actuator {
-        edits.push(Edit::new("actuator.kind", kind.as_str(), "--actuator"));
-    }
-    Ok(config::load(args.common.config.as_deref(), &edits)?)
+/// The configuration, fstsmc's gains (`--gains`, else the config's) and the gains file's loop.
+fn load(args: &LimitArgs) -> anyhow::Result<(Config, Gains, Option<TunedLoop>)> {
+    let overrides = Overrides {
+        actuator: args.actuator.clone(),
+        ..Overrides::default()
+    };
+    load_config_with_tuned_loop(&args.common, overrides, args.gains.as_deref())
 }
 
 /// The checked bounds of a run: passive's RMS values, the tyre and deflection bounds, the
@@ -193,6 +206,8 @@ fn compute(
     problem: &H2Problem,
     args: &LimitArgs,
     inputs: Inputs,
+    fstsmc_gains: &Gains,
+    tuned_loop: Option<&TunedLoop>,
 ) -> anyhow::Result<LimitStudy> {
     let Inputs {
         passive,
@@ -242,7 +257,14 @@ fn compute(
             u_max_v,
         )?),
     };
-    let measured = measure(config, problem, hydraulic.as_ref(), &args.controllers)?;
+    let measured = measure(
+        config,
+        problem,
+        hydraulic.as_ref(),
+        &args.controllers,
+        fstsmc_gains,
+        tuned_loop,
+    )?;
     Ok(LimitStudy {
         road: config.random,
         passive,
@@ -313,6 +335,8 @@ fn measure(
     problem: &H2Problem,
     hydraulic: Option<&HydraulicStudy>,
     names: &[String],
+    fstsmc_gains: &Gains,
+    tuned_loop: Option<&TunedLoop>,
 ) -> anyhow::Result<Vec<MeasuredRun>> {
     let mut kinds: Vec<ControllerKind> = Vec::new();
     for k in names.iter().filter_map(|n| ControllerKind::from_name(n)) {
@@ -339,7 +363,12 @@ fn measure(
         .par_iter()
         .map(|&kind| {
             let scenario = config.scenario_on(RoadKind::Random, road.clone(), kind);
-            let mut controller = config.controller(kind, &config.gains);
+            let gains = Gains::of_mode(kind, fstsmc_gains, &config.gains);
+            let mut design = config.controller_design();
+            if let Some(tuned) = tuned_loop {
+                design.force_loop = tuned.for_mode(kind, &design.force_loop);
+            }
+            let mut controller = AnyController::new(kind, &gains, &design);
             let metrics = crate::scenario::run(&scenario, &mut controller, &mut Nothing)
                 .map_err(|d| RunFailed(format!("{kind} on the random road: {d}")))?;
             let rms = measured_rms(&metrics);

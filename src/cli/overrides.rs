@@ -32,6 +32,8 @@ pub struct Overrides {
     pub tune_roads: Option<Vec<String>>,
     /// `--force-loop` -> `force_loop.kind`.
     pub force_loop: Option<String>,
+    /// `--actuator` (of `limit`) -> `actuator.kind`.
+    pub actuator: Option<String>,
 }
 
 /// Which key `--seed` sets.
@@ -68,6 +70,13 @@ impl Overrides {
                 SeedKey::Road => put(&["road", "random", "seed"], value, "--seed"),
                 SeedKey::Tune => put(&["tune", "seed"], value, "--seed"),
             }
+        }
+        if let Some(v) = &self.actuator {
+            put(
+                &["actuator", "kind"],
+                Value::String(v.clone()),
+                "--actuator",
+            );
         }
         if let Some(v) = &self.force_loop {
             put(

@@ -664,8 +664,10 @@ fn overrides_beat_the_file() {
         limit: Some(3),
         tune_roads: Some(vec!["two-bumps".into(), "random".into()]),
         force_loop: Some("flow".into()),
+        actuator: Some("ideal".into()),
     };
     let c = config::load(Some(&path), &overrides.edits()).unwrap();
+    assert_eq!(c.actuator_kind, susp::model::ActuatorKind::Ideal);
     assert_eq!(c.road, RoadKind::Random);
     assert_eq!(c.controller, ControllerKind::Smc);
     assert_eq!(c.random.seed, 9);

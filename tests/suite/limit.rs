@@ -362,3 +362,51 @@ fn a_sweep_on_the_ideal_actuator_runs_the_ideal_plant() {
         );
     }
 }
+
+/// `limit --gains FILE` runs fstsmc with the file's gains (and the others with the config's),
+/// as `compare --gains` does: its measured RMS values are those of the library run with the
+/// file's gains, and differ from the paper's.
+#[test]
+fn limit_places_fstsmc_with_the_gains_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("gains.toml");
+    let mut gains = susp::control::Gains::paper();
+    gains.k1 = 30.0;
+    let text: String = susp::control::gains::GAINS
+        .iter()
+        .filter(|g| g.tuned)
+        .map(|g| format!("{} = {:?}\n", g.key, (g.get)(&gains)))
+        .collect();
+    std::fs::write(&file, text).unwrap();
+    let measured = |with_file: bool| {
+        let mut cmd = susp();
+        cmd.args([
+            "limit",
+            "--points",
+            "2",
+            "--controllers",
+            "fstsmc",
+            "--duration",
+            "2",
+            "--json",
+            "--out",
+        ])
+        .arg(dir.path().join(if with_file { "a" } else { "b" }));
+        if with_file {
+            cmd.arg("--gains").arg(&file);
+        }
+        let out = cmd.assert().success();
+        let doc: serde_json::Value = serde_json::from_slice(&out.get_output().stdout).unwrap();
+        doc["measured"][0]["rms"]["rms_body_accel_m_s2"]
+            .as_f64()
+            .unwrap()
+    };
+    let config = config::from_str("[sim]\nduration = 2\n").unwrap();
+    let scenario = config
+        .scenario(RoadKind::Random, ControllerKind::Fstsmc)
+        .unwrap();
+    let mut controller = config.controller(ControllerKind::Fstsmc, &gains);
+    let want = measured_rms(&run(&scenario, &mut controller, &mut Nothing).unwrap());
+    assert_eq!(measured(true), want.body_accel_m_s2);
+    assert_ne!(measured(false), want.body_accel_m_s2);
+}
