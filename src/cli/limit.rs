@@ -410,84 +410,71 @@ fn limit_png(study: &LimitStudy) -> Result<Vec<u8>, crate::io::figure::FigureErr
         RGBColor(70, 110, 180),
         RGBColor(150, 150, 150),
     ];
-    let points: Vec<Vec<(f64, f64)>> = study
-        .curves
-        .iter()
-        .map(|c| {
-            c.points
-                .iter()
-                .filter_map(|(_, p)| p.as_ref())
-                .map(|p| (p.bounds.tyre_load_ratio, p.point.rms.body_accel_m_s2))
-                .collect()
-        })
-        .collect();
-    let labels: Vec<String> = study
-        .curves
-        .iter()
-        .map(|c| {
-            format!(
-                "{}, RMS defl ≤ {:.1} mm ({}× passive)",
-                if study.hydraulic.is_some() {
-                    "ideal actuator"
-                } else {
-                    "limit"
-                },
-                1e3 * c.deflection_m,
-                c.deflection_factor
-            )
-        })
-        .collect();
-    let mut curves: Vec<Series> = points
-        .iter()
-        .zip(&labels)
-        .enumerate()
-        .map(|(i, (points, label))| Series {
-            label,
-            style: SeriesStyle::new(COLOURS[i % 4], DASHES[i % 4]),
-            points,
-        })
-        .collect();
-    // the hydraulic plant's curves in warm colours, the dash of the same deflection bound
+    // the hydraulic plant's curves in warm colours
     const HYDRAULIC_COLOURS: [RGBColor; 4] = [
         RGBColor(240, 160, 90),
         RGBColor(200, 70, 20),
         RGBColor(225, 115, 50),
         RGBColor(170, 120, 90),
     ];
-    let hydraulic_points: Vec<Vec<(f64, f64)>> = study
-        .hydraulic
+    let ideal_name = if study.hydraulic.is_some() {
+        "ideal actuator"
+    } else {
+        "limit"
+    };
+    // per curve: its points (tyre-load bound, least RMS acceleration), label and style
+    let mut lines: Vec<(Vec<(f64, f64)>, String, SeriesStyle)> = study
+        .curves
         .iter()
-        .flat_map(|h| &h.curves)
-        .map(|c| {
-            c.points
+        .enumerate()
+        .map(|(i, c)| {
+            let points = c
+                .points
                 .iter()
                 .filter_map(|(_, p)| p.as_ref())
-                .map(|p| (p.bounds.rms.tyre_load_ratio, p.point.rms.body_accel_m_s2))
-                .collect()
-        })
-        .collect();
-    let hydraulic_labels: Vec<String> = study
-        .hydraulic
-        .iter()
-        .flat_map(|h| h.curves.iter().map(move |c| (h.valve_bound_v, c)))
-        .map(|(valve_v, c)| {
-            format!(
-                "hydraulic, RMS u ≤ {valve_v:.2} V, defl ≤ {:.1} mm",
-                1e3 * c.deflection_m
+                .map(|p| (p.bounds.tyre_load_ratio, p.point.rms.body_accel_m_s2))
+                .collect();
+            let label = format!(
+                "{ideal_name}, RMS defl ≤ {:.1} mm ({}× passive)",
+                1e3 * c.deflection_m,
+                c.deflection_factor
+            );
+            (
+                points,
+                label,
+                SeriesStyle::new(COLOURS[i % 4], DASHES[i % 4]),
             )
         })
         .collect();
-    curves.extend(
-        hydraulic_points
-            .iter()
-            .zip(&hydraulic_labels)
-            .enumerate()
-            .map(|(i, (points, label))| Series {
-                label,
-                style: SeriesStyle::new(HYDRAULIC_COLOURS[i % 4], DASHES[i % 4]),
+    if let Some(h) = &study.hydraulic {
+        lines.extend(h.curves.iter().enumerate().map(|(i, c)| {
+            let points = c
+                .points
+                .iter()
+                .filter_map(|(_, p)| p.as_ref())
+                .map(|p| (p.bounds.rms.tyre_load_ratio, p.point.rms.body_accel_m_s2))
+                .collect();
+            let label = format!(
+                "hydraulic, RMS u ≤ {:.2} V, defl ≤ {:.1} mm",
+                h.valve_bound_v,
+                1e3 * c.deflection_m
+            );
+            // the dash of the ideal curve of the same deflection bound
+            (
                 points,
-            }),
-    );
+                label,
+                SeriesStyle::new(HYDRAULIC_COLOURS[i % 4], DASHES[i % 4]),
+            )
+        }));
+    }
+    let curves: Vec<Series> = lines
+        .iter()
+        .map(|(points, label, style)| Series {
+            label,
+            style: *style,
+            points,
+        })
+        .collect();
     let passive_label = format!(
         "passive (RMS defl {:.1} mm)",
         1e3 * study.passive.deflection_m

@@ -287,32 +287,20 @@ pub fn limit_text(study: &LimitStudy) -> String {
     t.push_str(
         "\n## The front: least RMS body acceleration [m/s^2] by bound\n\n| RMS tyre load bound |",
     );
-    for c in &study.curves {
-        t.push_str(&format!(
-            " defl <= {} mm ({}x) |",
-            fmt_num(1e3 * c.deflection_m),
-            c.deflection_factor
-        ));
-    }
-    t.push_str("\n|---|");
-    t.push_str(&"---:|".repeat(study.curves.len()));
-    t.push('\n');
-    let rows = study.curves.first().map_or(0, |c| c.points.len());
-    for i in 0..rows {
-        let factor = study.curves[0].points[i].0;
-        t.push_str(&format!(
-            "| {} ({factor:.2}x) |",
-            fmt_num(factor * p.tyre_load_ratio)
-        ));
-        for c in &study.curves {
-            let cell = match &c.points[i].1 {
-                Some(l) => fmt_num(l.point.rms.body_accel_m_s2),
-                None => "infeasible".into(),
-            };
-            t.push_str(&format!(" {cell} |"));
-        }
-        t.push('\n');
-    }
+    let columns: Vec<FrontColumn> = study
+        .curves
+        .iter()
+        .map(|c| FrontColumn {
+            deflection_m: c.deflection_m,
+            deflection_factor: c.deflection_factor,
+            cells: c
+                .points
+                .iter()
+                .map(|(f, l)| (*f, l.as_ref().map(|l| l.point.rms.body_accel_m_s2)))
+                .collect(),
+        })
+        .collect();
+    push_front_table(&mut t, &columns, p.tyre_load_ratio);
     if let Some(h) = &study.hydraulic {
         hydraulic_text(&mut t, study, h);
     }
@@ -442,7 +430,34 @@ fn hydraulic_text(t: &mut String, study: &LimitStudy, h: &HydraulicStudy) {
          | RMS tyre load bound |",
         fmt_num(h.valve_bound_v)
     ));
-    for c in &h.curves {
+    let columns: Vec<FrontColumn> = h
+        .curves
+        .iter()
+        .map(|c| FrontColumn {
+            deflection_m: c.deflection_m,
+            deflection_factor: c.deflection_factor,
+            cells: c
+                .points
+                .iter()
+                .map(|(f, l)| (*f, l.as_ref().map(|l| l.point.rms.body_accel_m_s2)))
+                .collect(),
+        })
+        .collect();
+    push_front_table(t, &columns, study.passive.tyre_load_ratio);
+}
+
+/// One deflection bound's column of a front table: per tyre-load bound (a multiple of
+/// passive's), the least RMS acceleration or `None` (infeasible).
+struct FrontColumn {
+    deflection_m: f64,
+    deflection_factor: f64,
+    cells: Vec<(f64, Option<f64>)>,
+}
+
+/// The rest of a front table after its title: the header (one column per deflection bound)
+/// and a row per tyre-load bound.
+fn push_front_table(t: &mut String, columns: &[FrontColumn], passive_tyre_load_ratio: f64) {
+    for c in columns {
         t.push_str(&format!(
             " defl <= {} mm ({}x) |",
             fmt_num(1e3 * c.deflection_m),
@@ -450,20 +465,17 @@ fn hydraulic_text(t: &mut String, study: &LimitStudy, h: &HydraulicStudy) {
         ));
     }
     t.push_str("\n|---|");
-    t.push_str(&"---:|".repeat(h.curves.len()));
+    t.push_str(&"---:|".repeat(columns.len()));
     t.push('\n');
-    let rows = h.curves.first().map_or(0, |c| c.points.len());
+    let rows = columns.first().map_or(0, |c| c.cells.len());
     for i in 0..rows {
-        let factor = h.curves[0].points[i].0;
+        let factor = columns[0].cells[i].0;
         t.push_str(&format!(
             "| {} ({factor:.2}x) |",
-            fmt_num(factor * study.passive.tyre_load_ratio)
+            fmt_num(factor * passive_tyre_load_ratio)
         ));
-        for c in &h.curves {
-            let cell = match &c.points[i].1 {
-                Some(l) => fmt_num(l.point.rms.body_accel_m_s2),
-                None => "infeasible".into(),
-            };
+        for c in columns {
+            let cell = c.cells[i].1.map_or("infeasible".into(), fmt_num);
             t.push_str(&format!(" {cell} |"));
         }
         t.push('\n');
