@@ -400,6 +400,9 @@ fn measure(
         .context("a measured run failed")
 }
 
+/// A curve of `limit.png`: its points (tyre-load bound, least RMS acceleration), label, style.
+type Line = (Vec<(f64, f64)>, String, SeriesStyle);
+
 /// `limit.png`: one limit curve per deflection bound, passive and the measured runs marked.
 fn limit_png(study: &LimitStudy) -> Result<Vec<u8>, crate::io::figure::FigureError> {
     use plotters::style::RGBColor;
@@ -423,7 +426,7 @@ fn limit_png(study: &LimitStudy) -> Result<Vec<u8>, crate::io::figure::FigureErr
         "limit"
     };
     // per curve: its points (tyre-load bound, least RMS acceleration), label and style
-    let mut lines: Vec<(Vec<(f64, f64)>, String, SeriesStyle)> = study
+    let mut lines: Vec<Line> = study
         .curves
         .iter()
         .enumerate()
