@@ -38,8 +38,10 @@
 //! x), with its rules: relative to the first sample, linear interpolation, the last held.
 
 use super::profile::{
-    Abscissa, LoadedProfile, ProfileError, ProfileRoad, ProfileSamples, read_capped,
+    Abscissa, Lines, LoadedProfile, MAX_PROFILE_BYTES, ProfileError, ProfileRoad, ProfileSamples,
+    SampleSink, open_data_file,
 };
+use std::io::BufRead;
 use std::path::Path;
 
 /// Which longitudinal cut of the grid to take.
@@ -113,19 +115,55 @@ const HEADER_RECORD_BYTES: usize = 72;
 const DATA_RECORD_BYTES: usize = 80;
 
 impl CrgGrid {
-    /// Parses an OpenCRG text file (module docs); `file` names it in messages.
+    /// Parses an OpenCRG text file (module docs) with every long section; `file` names it in
+    /// messages. (A road reads one track, streaming: [`ProfileRoad::from_crg_file`].)
     pub fn parse(file: &str, bytes: &[u8]) -> Result<Self, CrgError> {
+        let mut lines = Lines::new(bytes, file, MAX_PROFILE_BYTES);
+        let header = Header::read(&mut lines)?;
+        let mut rows = Vec::new();
+        let mut row_lines = Vec::new();
+        header.read_data(&mut lines, |line, row| {
+            rows.push(header.columns.iter().map(|&(k, _)| row[k]).collect());
+            row_lines.push(line);
+            Ok(())
+        })?;
+        Ok(CrgGrid {
+            start_u_m: header.start_u_m,
+            increment_u_m: header.increment_u_m,
+            v_m: header.columns.iter().map(|&(_, v)| v).collect(),
+            rows,
+            row_lines,
+        })
+    }
+}
+
+/// An OpenCRG header as read: what the data rows hold.
+struct Header {
+    /// The file, for messages.
+    file: String,
+    /// u of the first row [m].
+    start_u_m: f64,
+    /// Spacing of the rows along u [m].
+    increment_u_m: f64,
+    /// `REFERENCE_LINE_END_U` [m] and its line, when given.
+    end_u: Option<(f64, u64)>,
+    /// `LRFI` or `LDFI`.
+    format: &'static str,
+    /// Data channels of a row (the heading and the long sections).
+    channels: usize,
+    /// (data column, v [m]) of each long section.
+    columns: Vec<(usize, f64)>,
+}
+
+impl Header {
+    /// Reads the header, up to and including its `$$` line, and checks it.
+    fn read<R: BufRead>(lines: &mut Lines<R>) -> Result<Self, CrgError> {
+        let file = lines.file().to_owned();
         let fail = |line: u64, rule: String| CrgError::Format {
-            file: file.to_owned(),
+            file: file.clone(),
             line,
             rule,
         };
-        let text = std::str::from_utf8(bytes)
-            .map_err(|e| fail(0, format!("not ASCII/UTF-8 text ({e})")))?;
-        let mut lines = text
-            .split('\n')
-            .enumerate()
-            .map(|(i, l)| (i as u64 + 1, l.strip_suffix('\r').unwrap_or(l)));
 
         // --- header
         let mut section: Option<String> = None;
@@ -134,7 +172,9 @@ impl CrgGrid {
         let mut format: Option<(&'static str, u64)> = None;
         let mut channels: Vec<(Channel, u64)> = Vec::new();
         let mut separator = false;
-        for (n, raw) in lines.by_ref() {
+        while let Some((n, raw)) = lines.next_line()? {
+            let raw = std::str::from_utf8(raw)
+                .map_err(|e| fail(n, format!("not ASCII/UTF-8 text ({e})")))?;
             if raw.starts_with("$$") {
                 separator = true;
                 break;
@@ -374,15 +414,46 @@ impl CrgGrid {
             ));
         }
 
-        // --- data
+        Ok(Header {
+            file: file.clone(),
+            start_u_m,
+            increment_u_m,
+            end_u: param("REFERENCE_LINE_END_U"),
+            format,
+            channels: channels.len(),
+            columns,
+        })
+    }
+
+    /// Reads the data rows after the header, passing each row's values (one per channel, NaN
+    /// where missing) and the line of its first record to `row`; returns the number of rows.
+    fn read_data<R: BufRead>(
+        &self,
+        lines: &mut Lines<R>,
+        mut row_values: impl FnMut(u64, &[f64]) -> Result<(), CrgError>,
+    ) -> Result<usize, CrgError> {
+        let fail = |line: u64, rule: String| CrgError::Format {
+            file: self.file.clone(),
+            line,
+            rule,
+        };
+        let format = self.format;
+        let (start_u_m, increment_u_m) = (self.start_u_m, self.increment_u_m);
         let (width, per_record) = if format == "LRFI" { (10, 8) } else { (20, 4) };
-        let records_per_row = channels.len().div_ceil(per_record);
-        let mut rows = Vec::new();
-        let mut row_lines = Vec::new();
-        let mut row: Vec<f64> = Vec::with_capacity(channels.len());
+        let records_per_row = self.channels.div_ceil(per_record);
+        let mut rows = 0;
+        let mut row: Vec<f64> = Vec::with_capacity(self.channels);
         let mut row_line = 0;
         let mut blank_at: Option<u64> = None;
-        for (n, record) in lines {
+        while let Some((n, record)) = lines.next_line()? {
+            let Ok(record) = std::str::from_utf8(record) else {
+                return Err(fail(
+                    n,
+                    format!(
+                        "a data record must be ASCII and at most {DATA_RECORD_BYTES} characters"
+                    ),
+                ));
+            };
             if record.trim().is_empty() {
                 blank_at.get_or_insert(n);
                 continue;
@@ -401,7 +472,7 @@ impl CrgGrid {
             if row.is_empty() {
                 row_line = n;
             }
-            let expected = (channels.len() - row.len()).min(per_record);
+            let expected = (self.channels - row.len()).min(per_record);
             let used = record.trim_end();
             if used.len() <= (expected - 1) * width || used.len() > expected * width {
                 return Err(fail(
@@ -433,9 +504,9 @@ impl CrgGrid {
                 };
                 row.push(value);
             }
-            if row.len() == channels.len() {
-                rows.push(columns.iter().map(|&(k, _)| row[k]).collect());
-                row_lines.push(row_line);
+            if row.len() == self.channels {
+                row_values(row_line, &row)?;
+                rows += 1;
                 row.clear();
             }
         }
@@ -445,65 +516,69 @@ impl CrgGrid {
                 format!(
                     "the last row is cut short: {} of {} values ({records_per_row} record(s) per row)",
                     row.len(),
-                    channels.len()
+                    self.channels
                 ),
             ));
         }
-        if let Some((end_u, n)) = param("REFERENCE_LINE_END_U") {
+        if let Some((end_u, n)) = self.end_u {
             let steps = (end_u - start_u_m) / increment_u_m;
-            if (steps + 1.0 - rows.len() as f64).abs() > 1e-6 * (steps.abs() + 1.0) {
+            if (steps + 1.0 - rows as f64).abs() > 1e-6 * (steps.abs() + 1.0) {
                 return Err(fail(
                     n,
                     format!(
                         "`REFERENCE_LINE_END_U` = {end_u} implies {} rows from u = {start_u_m} \
                          every {increment_u_m} m, but the data has {}",
                         steps + 1.0,
-                        rows.len()
+                        rows
                     ),
                 ));
             }
         }
-        Ok(CrgGrid {
-            start_u_m,
-            increment_u_m,
-            v_m: columns.iter().map(|&(_, v)| v).collect(),
-            rows,
-            row_lines,
-        })
+        Ok(rows)
     }
+}
 
+/// The index in `v_m` of the long section `track` asks for (within 1 um).
+fn find_track(file: &str, v_m: &[f64], track: CrgTrack) -> Result<usize, CrgError> {
+    let want = match track {
+        CrgTrack::Centre => 0.0,
+        CrgTrack::AtV { v_m } => v_m,
+    };
+    v_m.iter()
+        .position(|v| (v - want).abs() <= 1e-6)
+        .ok_or_else(|| CrgError::NoTrack {
+            file: file.to_owned(),
+            v_m: want,
+            available: v_m
+                .iter()
+                .map(|v| v.to_string())
+                .collect::<Vec<_>>()
+                .join(", "),
+        })
+}
+
+/// The error of a missing value (`*`) on the track at `v_m`, on `line`.
+fn missing_on_track(file: &str, line: u64, v_m: f64) -> CrgError {
+    CrgError::Format {
+        file: file.to_owned(),
+        line,
+        rule: format!(
+            "the long section at v = {v_m} m is missing here (`*` placeholder); the track must \
+             be defined along the whole road"
+        ),
+    }
+}
+
+impl CrgGrid {
     /// The samples of one long section, u as distance (`x_m`); refuses a track with a missing
     /// value.
     pub fn track(&self, file: &str, track: CrgTrack) -> Result<ProfileSamples, CrgError> {
-        let want = match track {
-            CrgTrack::Centre => 0.0,
-            CrgTrack::AtV { v_m } => v_m,
-        };
-        let Some(column) = self.v_m.iter().position(|v| (v - want).abs() <= 1e-6) else {
-            return Err(CrgError::NoTrack {
-                file: file.to_owned(),
-                v_m: want,
-                available: self
-                    .v_m
-                    .iter()
-                    .map(|v| v.to_string())
-                    .collect::<Vec<_>>()
-                    .join(", "),
-            });
-        };
+        let column = find_track(file, &self.v_m, track)?;
         let mut heights_m = Vec::with_capacity(self.rows.len());
         for (row, &line) in self.rows.iter().zip(&self.row_lines) {
             let z = row[column];
             if z.is_nan() {
-                return Err(CrgError::Format {
-                    file: file.to_owned(),
-                    line,
-                    rule: format!(
-                        "the long section at v = {} m is missing here (`*` placeholder); the \
-                         track must be defined along the whole road",
-                        self.v_m[column]
-                    ),
-                });
+                return Err(missing_on_track(file, line, self.v_m[column]));
             }
             heights_m.push(z);
         }
@@ -520,8 +595,10 @@ impl CrgGrid {
 
 impl ProfileRoad {
     /// Reads one track of an OpenCRG text file (LRFI/LDFI) as a profile played back at
-    /// `speed_m_s` [m/s] with a fade-in of `fade_in_s` [s] (0 for none); the size cap, the
-    /// profile rules and the spacing warning are those of a CSV profile.
+    /// `speed_m_s` [m/s] with a fade-in of `fade_in_s` [s] (0 for none); the file rules, the
+    /// size cap, the profile rules and the spacing warning are those of a CSV profile. The file
+    /// is read one record at a time and only the track's heights are kept, so memory holds
+    /// 16 bytes a row (the time and the height), whatever the width of the grid.
     pub fn from_crg_file(
         path: &Path,
         track: CrgTrack,
@@ -529,8 +606,7 @@ impl ProfileRoad {
         fade_in_s: f64,
     ) -> Result<LoadedProfile, CrgError> {
         let file = path.display().to_string();
-        let bytes = read_capped(path, &file)?;
-        Self::from_crg_bytes(&file, &bytes, track, speed_m_s, fade_in_s)
+        read_track(open_data_file(path, &file)?, track, speed_m_s, fade_in_s)
     }
 
     /// [`Self::from_crg_file`] on the file's contents; `file` names it in messages.
@@ -541,22 +617,37 @@ impl ProfileRoad {
         speed_m_s: f64,
         fade_in_s: f64,
     ) -> Result<LoadedProfile, CrgError> {
-        if bytes.len() as u64 > super::profile::MAX_PROFILE_BYTES {
-            return Err(ProfileError::TooLarge {
-                file: file.to_owned(),
-                cap_bytes: super::profile::MAX_PROFILE_BYTES,
-            }
-            .into());
-        }
-        let grid = CrgGrid::parse(file, bytes)?;
-        let samples = grid.track(file, track)?;
-        Ok(Self::from_samples(
-            file,
-            &samples,
-            Some(speed_m_s),
-            fade_in_s,
-        )?)
+        let lines = Lines::new(bytes, file, MAX_PROFILE_BYTES);
+        read_track(lines, track, speed_m_s, fade_in_s)
     }
+}
+
+/// One track of the OpenCRG file of `lines` as a road, streamed into a [`SampleSink`].
+fn read_track<R: BufRead>(
+    mut lines: Lines<R>,
+    track: CrgTrack,
+    speed_m_s: f64,
+    fade_in_s: f64,
+) -> Result<LoadedProfile, CrgError> {
+    let header = Header::read(&mut lines)?;
+    let file = header.file.as_str();
+    let v_m: Vec<f64> = header.columns.iter().map(|&(_, v)| v).collect();
+    let (column, v_m) = {
+        let k = find_track(file, &v_m, track)?;
+        (header.columns[k].0, v_m[k])
+    };
+    let mut sink = SampleSink::new(file, Abscissa::DistanceM, Some(speed_m_s), fade_in_s)?;
+    let mut r = 0usize;
+    header.read_data(&mut lines, |line, row| {
+        let z = row[column];
+        if z.is_nan() {
+            return Err(missing_on_track(file, line, v_m));
+        }
+        let u_m = header.start_u_m + r as f64 * header.increment_u_m;
+        r += 1;
+        Ok(sink.push(u_m, z, line)?)
+    })?;
+    Ok(sink.finish()?)
 }
 
 /// The first `max` bytes of a header record (fewer if that would split a character).
@@ -724,6 +815,33 @@ $$$$$$$$10$$$$$$$$20$$$$$$$$30$$$$$$$$40$$$$$$$$50$$$$$$$$60$$$$$$$$70$$$$$$$$80
         assert!((p.road.height(1.0) - 0.04).abs() < 1e-15);
         // 0.5 m rows at 5 m/s: coarser than 5 / 100 = 0.05 m
         assert_eq!(p.warnings.len(), 1);
+    }
+
+    #[test]
+    fn a_file_streams_the_track_the_grid_gives_and_refuses_what_is_not_a_file() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("t.crg");
+        std::fs::write(&path, LRFI).unwrap();
+        let track = CrgTrack::AtV { v_m: -1.5 };
+        let streamed = ProfileRoad::from_crg_file(&path, track, 5.0, 0.0).unwrap();
+        let grid = CrgGrid::parse("t.crg", LRFI.as_bytes()).unwrap();
+        let samples = grid.track("t.crg", track).unwrap();
+        let built = ProfileRoad::from_samples("t.crg", &samples, Some(5.0), 0.0).unwrap();
+        assert_eq!(streamed.road, built.road);
+        assert_eq!(streamed.warnings.len(), built.warnings.len());
+        // a missing value on the streamed track names its line, as the grid's track does
+        let e = ProfileRoad::from_crg_file(&path, CrgTrack::AtV { v_m: 2.0 }, 5.0, 0.0);
+        assert!(
+            e.unwrap_err()
+                .to_string()
+                .contains("line 29: the long section at v = 2 m is missing")
+        );
+        let e = ProfileRoad::from_crg_file(Path::new("/dev/zero"), track, 5.0, 0.0).unwrap_err();
+        assert!(
+            e.to_string()
+                .contains("a character device, not a regular file"),
+            "{e}"
+        );
     }
 
     #[test]

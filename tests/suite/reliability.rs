@@ -500,3 +500,99 @@ fn an_interrupted_compare_keeps_the_finished_rows() {
     assert!(!out.join("robust.csv").exists());
     assert_eq!(temp_files(&out), Vec::<String>::new());
 }
+
+/// `susp ARGS` in `dir`, and its peak resident memory [bytes] (`ru_maxrss` of this child alone,
+/// from `wait4`), with its exit code and stderr.
+#[cfg(target_os = "linux")]
+#[allow(clippy::zombie_processes, reason = "the child is reaped by wait4, not Child::wait")]
+fn run_with_peak_memory(dir: &Path, args: &[&str]) -> (Option<i32>, String, u64) {
+    use std::io::Read;
+    let mut child = std::process::Command::new(bin())
+        .current_dir(dir)
+        .args(args)
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut stderr = String::new();
+    child
+        .stderr
+        .take()
+        .unwrap()
+        .read_to_string(&mut stderr)
+        .unwrap();
+    let pid = child.id() as libc::pid_t;
+    let mut status = 0;
+    // SAFETY: an all-zero rusage is a valid value; wait4 writes both out-parameters.
+    let mut usage: libc::rusage = unsafe { std::mem::zeroed() };
+    let reaped = unsafe { libc::wait4(pid, &mut status, 0, &mut usage) };
+    assert_eq!(reaped, pid, "wait4: {}", std::io::Error::last_os_error());
+    let code = libc::WIFEXITED(status).then(|| libc::WEXITSTATUS(status));
+    // ru_maxrss is in KiB on Linux
+    (code, stderr, usage.ru_maxrss as u64 * 1024)
+}
+
+/// Issue 33: a measured profile of real size (100 MB, 4.6 million rows at 5 mm: 23 km) is read,
+/// streaming: the run's peak memory grows by about the samples it keeps (16 bytes a row: the
+/// time and the height), not by the file's size. The whole file in memory, as the reader once
+/// held it, would add 100 MB on top of the samples.
+#[cfg(target_os = "linux")]
+#[test]
+fn a_100_mb_profile_runs_in_about_the_memory_of_its_samples() {
+    use std::io::Write;
+    let dir = tempfile::tempdir().unwrap();
+    let write_profile = |name: &str, rows: usize| {
+        let mut f = std::io::BufWriter::new(File::create(dir.path().join(name)).unwrap());
+        f.write_all(b"x_m,z_m\n").unwrap();
+        for i in 0..rows {
+            // 5 mm spacing, a 1 cm sine of 2.3 m wavelength: a row of about 24 bytes
+            let x_m = i as f64 * 0.005;
+            let z_m = 0.01 * (x_m * std::f64::consts::TAU / 2.3).sin();
+            writeln!(f, "{x_m:.3},{z_m:.9}").unwrap();
+        }
+        f.flush().unwrap();
+    };
+    let big_rows = 4_600_000;
+    write_profile("big.csv", big_rows);
+    write_profile("small.csv", 1000);
+    let size = std::fs::metadata(dir.path().join("big.csv")).unwrap().len();
+    assert!(size >= 100_000_000, "the profile is {size} bytes");
+    let peak = |file: &str, out: &str| {
+        let config = dir.path().join(format!("{file}.toml"));
+        std::fs::write(
+            &config,
+            format!("[road]\nkind = \"profile\"\n[road.profile]\nfile = {file:?}\nspeed = 20.0\n"),
+        )
+        .unwrap();
+        let config = config.to_str().unwrap().to_owned();
+        let (code, stderr, bytes) = run_with_peak_memory(
+            dir.path(),
+            &[
+                "simulate",
+                "--config",
+                &config,
+                "--duration",
+                "0.5",
+                "--out",
+                out,
+            ],
+        );
+        assert_eq!(code, Some(0), "{file}: {stderr}");
+        bytes
+    };
+    let base = peak("small.csv", "small");
+    let big = peak("big.csv", "big");
+    let samples = 16 * big_rows as u64;
+    let growth = big.saturating_sub(base);
+    eprintln!(
+        "100 MB profile: peak {} MB, base {} MB, growth {} MB for {} MB of samples",
+        big / 1_000_000,
+        base / 1_000_000,
+        growth / 1_000_000,
+        samples / 1_000_000
+    );
+    assert!(
+        growth < samples + samples / 4,
+        "the run grew by {growth} bytes for {samples} bytes of samples ({size}-byte file)"
+    );
+}

@@ -315,13 +315,12 @@ fn profile_validation_errors_exit_2_with_the_line() {
         }
         assert!(!d.join("out").exists(), "nothing written on bad input");
     }
-    // over the size cap (8 MiB): refused before it is parsed
+    // over the size cap (2 GiB; a sparse file takes no disk): refused before it is read
     let big = d.join("big.csv");
-    let mut text = String::from("x_m,z_m\n");
-    while text.len() as u64 <= susp::road::profile::MAX_PROFILE_BYTES {
-        text.push_str("0.000000,0.000000\n");
-    }
-    std::fs::write(&big, text).unwrap();
+    std::fs::File::create(&big)
+        .unwrap()
+        .set_len(susp::road::profile::MAX_PROFILE_BYTES + 1)
+        .unwrap();
     let cfg = profile_config(&d, "big.csv", "speed = 20\n");
     let (code, _, stderr) = run(&d, &["simulate", "--config", cfg.to_str().unwrap()]);
     assert_eq!(code, 2, "{stderr}");

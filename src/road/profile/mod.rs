@@ -8,8 +8,14 @@
 //!
 //! then at least 2 rows of numbers. Blank lines are skipped, fields may be padded with spaces;
 //! nothing else is accepted (no comments, no other columns, no other units), so a file that means
-//! something else is refused instead of being misread. A file over [`MAX_PROFILE_BYTES`] is
-//! refused after reading at most that many bytes plus one.
+//! something else is refused instead of being misread.
+//!
+//! # Reading
+//! The file is read one line at a time and each row checked as it comes, so memory holds the
+//! samples (16 bytes a row: the time and the height), not the file, and an error names the
+//! first bad line without reading further. A file must be a regular file (a FIFO or a device is
+//! refused before it is opened) of at most [`MAX_PROFILE_BYTES`] (refused from its size), with
+//! lines of at most [`MAX_LINE_BYTES`].
 //!
 //! # Playback
 //! - Time origin: the first sample is at t = 0 (`t = (x - x_0) / v`, or `t - t_0`).
@@ -33,11 +39,17 @@
 
 use super::Road;
 use std::fmt;
-use std::io::{Read, Write};
+use std::io::{BufRead, Write};
 use std::path::Path;
+use std::sync::Arc;
 
-/// Largest profile file read [bytes]: 8 MiB, about 300 000 rows of `x_m,z_m` (15 km at 5 cm).
-pub const MAX_PROFILE_BYTES: u64 = 8 * 1024 * 1024;
+/// Largest data file read, a profile CSV or an OpenCRG file [bytes]: 2 GiB, about 70 million
+/// rows of `x_m,z_m` (3 500 km at 5 cm), or a measured test-track surface of a few hundred
+/// long sections; its samples then take about half the file's size in memory.
+pub const MAX_PROFILE_BYTES: u64 = 2 * 1024 * 1024 * 1024;
+/// Longest line of a data file [bytes]: a row of two numbers needs under 60, an OpenCRG record
+/// 80; a longer line (a file of zeros, a binary file) is refused at the cap.
+pub const MAX_LINE_BYTES: usize = 64 * 1024;
 /// Highest road-input frequency the sample spacing must resolve [Hz].
 pub const HIGHEST_FREQUENCY_HZ: f64 = 25.0;
 /// Samples per wavelength of [`HIGHEST_FREQUENCY_HZ`] a profile should have.
@@ -80,6 +92,17 @@ pub enum ProfileError {
         /// The I/O error.
         source: std::io::Error,
     },
+    /// The path names something other than a regular file (a FIFO, a device, a directory).
+    #[error(
+        "road profile {file}: it is {kind}, not a regular file; a road's data must be a file \
+         (save the stream to a file first)"
+    )]
+    NotAFile {
+        /// The file.
+        file: String,
+        /// What it is, e.g. `a FIFO (named pipe)`.
+        kind: &'static str,
+    },
     /// The file is larger than the cap.
     #[error(
         "road profile {file}: larger than the cap of {cap_bytes} bytes ({} MiB); \
@@ -91,6 +114,32 @@ pub enum ProfileError {
         file: String,
         /// The cap [bytes], [`MAX_PROFILE_BYTES`].
         cap_bytes: u64,
+    },
+    /// A line is longer than [`MAX_LINE_BYTES`].
+    #[error(
+        "road profile {file}, line {line}: longer than {max_bytes} bytes; a row holds two \
+         numbers (is this a text file?)"
+    )]
+    LineTooLong {
+        /// The file.
+        file: String,
+        /// Its line.
+        line: u64,
+        /// The cap [bytes], [`MAX_LINE_BYTES`].
+        max_bytes: usize,
+    },
+    /// The samples do not fit in memory.
+    #[error(
+        "road profile {file}: its samples do not fit in memory ({rows} rows need {bytes} bytes); \
+         resample it more coarsely or cut it"
+    )]
+    OutOfMemory {
+        /// The file.
+        file: String,
+        /// Rows being held when the allocation failed.
+        rows: usize,
+        /// Bytes asked for.
+        bytes: usize,
     },
     /// The header is not one of the two accepted.
     #[error("road profile {file}, line {line}: header `{found}` must be {HEADERS}")]
@@ -258,15 +307,22 @@ pub struct ProfileSamples {
     pub lines: Vec<u64>,
 }
 
-/// A measured road profile played back in time (see the module docs for every rule).
+/// A measured road profile played back in time (see the module docs for every rule). Its
+/// samples are shared: a clone (each run's road) costs no copy of a long profile.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ProfileRoad {
+    samples: Arc<Playback>,
+    /// Fade-in duration [s], 0 for none.
+    fade_in_s: f64,
+}
+
+/// The samples a [`ProfileRoad`] plays back.
+#[derive(Debug, PartialEq)]
+struct Playback {
     /// Sample times from 0, strictly increasing [s].
     times_s: Vec<f64>,
     /// Heights relative to the first sample [m] (the first is 0).
     heights_m: Vec<f64>,
-    /// Fade-in duration [s], 0 for none.
-    fade_in_s: f64,
 }
 
 impl ProfileRoad {
@@ -278,8 +334,7 @@ impl ProfileRoad {
         fade_in_s: f64,
     ) -> Result<LoadedProfile, ProfileError> {
         let file = path.display().to_string();
-        let bytes = read_capped(path, &file)?;
-        Self::from_csv_bytes(&file, &bytes, speed_m_s, fade_in_s)
+        csv::read_profile(open_data_file(path, &file)?, speed_m_s, fade_in_s)
     }
 
     /// [`Self::from_csv_file`] on the file's contents; `file` names it in messages.
@@ -289,63 +344,94 @@ impl ProfileRoad {
         speed_m_s: Option<f64>,
         fade_in_s: f64,
     ) -> Result<LoadedProfile, ProfileError> {
-        if bytes.len() as u64 > MAX_PROFILE_BYTES {
-            return Err(ProfileError::TooLarge {
-                file: file.to_owned(),
-                cap_bytes: MAX_PROFILE_BYTES,
-            });
-        }
-        let samples = parse_csv(file, bytes)?;
-        Self::from_samples(file, &samples, speed_m_s, fade_in_s)
+        Self::from_csv_reader(file, bytes, MAX_PROFILE_BYTES, speed_m_s, fade_in_s)
     }
 
-    /// Builds the road from samples already read (used by the CSV and OpenCRG readers): checks
-    /// the rows (at least 2, finite, strictly increasing first column), the speed and the
-    /// fade-in, and the spacing rule (a warning).
+    /// [`Self::from_csv_file`] on any reader, at most `cap_bytes` of it (tests use a small
+    /// cap); `file` names it in messages.
+    pub fn from_csv_reader(
+        file: &str,
+        reader: impl BufRead,
+        cap_bytes: u64,
+        speed_m_s: Option<f64>,
+        fade_in_s: f64,
+    ) -> Result<LoadedProfile, ProfileError> {
+        csv::read_profile(Lines::new(reader, file, cap_bytes), speed_m_s, fade_in_s)
+    }
+
+    /// Builds the road from samples already read: checks the speed and the fade-in, the rows
+    /// (at least 2, finite, strictly increasing first column) and the spacing rule (a
+    /// warning), as the readers do row by row.
     pub fn from_samples(
         file: &str,
         samples: &ProfileSamples,
         speed_m_s: Option<f64>,
         fade_in_s: f64,
     ) -> Result<LoadedProfile, ProfileError> {
-        let err_file = || file.to_owned();
         let s = samples;
-        let column = s.abscissa.column();
-        if s.positions.len() < 2 {
-            return Err(ProfileError::TooFewRows {
-                file: err_file(),
-                rows: s.positions.len(),
-            });
+        let mut sink = SampleSink::new(file, s.abscissa, speed_m_s, fade_in_s)?;
+        for ((&p, &z), &line) in s.positions.iter().zip(&s.heights_m).zip(&s.lines) {
+            sink.push(p, z, line)?;
         }
-        for (i, ((&p, &z), &line)) in s
-            .positions
-            .iter()
-            .zip(&s.heights_m)
-            .zip(&s.lines)
-            .enumerate()
-        {
-            for (column, value) in [(column, p), ("z_m", z)] {
-                if !value.is_finite() {
-                    return Err(ProfileError::NonFinite {
-                        file: err_file(),
-                        line,
-                        column,
-                        value,
-                    });
-                }
-            }
-            if i > 0 && p <= s.positions[i - 1] {
-                return Err(ProfileError::NotIncreasing {
-                    file: err_file(),
-                    line,
-                    column,
-                    value: p,
-                    previous: s.positions[i - 1],
-                });
-            }
-        }
-        // units of the first column per second: the speed, or 1 for a time series
-        let units_per_s = match (s.abscissa, speed_m_s) {
+        sink.finish()
+    }
+
+    /// Time of the last sample [s]: the default length of a run on this profile.
+    pub fn duration_s(&self) -> f64 {
+        *self
+            .samples
+            .times_s
+            .last()
+            .expect("a profile has >= 2 samples")
+    }
+
+    /// Number of samples.
+    pub fn len(&self) -> usize {
+        self.samples.times_s.len()
+    }
+
+    /// Always false: a profile has at least 2 samples (for clippy's `len` rule).
+    pub fn is_empty(&self) -> bool {
+        self.samples.times_s.is_empty()
+    }
+
+    /// Fade-in duration [s] (0 for none).
+    pub fn fade_in_s(&self) -> f64 {
+        self.fade_in_s
+    }
+}
+
+/// A profile's samples gathered as a reader streams them, each row checked as it comes (module
+/// docs): finite, the first column strictly increasing, the spacing rule counted; the speed
+/// and the fade-in are checked before the first row. Memory grows fallibly, so a profile too
+/// large for memory is an error ([`ProfileError::OutOfMemory`]), not an abort.
+pub(crate) struct SampleSink<'a> {
+    file: &'a str,
+    abscissa: Abscissa,
+    /// Units of the first column per second: the speed, or 1 for a time series.
+    units_per_s: f64,
+    fade_in_s: f64,
+    /// The spacing rule's largest interval, in the unit of the first column.
+    spacing_limit: f64,
+    positions: Vec<f64>,
+    heights_m: Vec<f64>,
+    /// The coarsest interval over the limit and the line that ends it.
+    coarsest: (f64, u64),
+    /// Intervals over the limit.
+    coarse_intervals: usize,
+}
+
+impl<'a> SampleSink<'a> {
+    /// A sink for samples of `abscissa` played back at `speed_m_s` with a fade-in of
+    /// `fade_in_s` [s]; checks both.
+    pub(crate) fn new(
+        file: &'a str,
+        abscissa: Abscissa,
+        speed_m_s: Option<f64>,
+        fade_in_s: f64,
+    ) -> Result<Self, ProfileError> {
+        let err_file = || file.to_owned();
+        let units_per_s = match (abscissa, speed_m_s) {
             (Abscissa::DistanceM, None) => {
                 return Err(ProfileError::Speed {
                     file: err_file(),
@@ -376,77 +462,131 @@ impl ProfileRoad {
                 value: fade_in_s,
             });
         }
+        Ok(Self {
+            file,
+            abscissa,
+            units_per_s,
+            fade_in_s,
+            // dt <= 1 / (4 * 25 Hz), i.e. dx <= v dt
+            spacing_limit: units_per_s / (SAMPLES_PER_WAVELENGTH * HIGHEST_FREQUENCY_HZ),
+            positions: Vec::new(),
+            heights_m: Vec::new(),
+            coarsest: (0.0, 0),
+            coarse_intervals: 0,
+        })
+    }
 
-        // Spacing rule: dt <= 1 / (4 * 25 Hz), i.e. dx <= v dt.
-        let limit = match speed_m_s {
-            Some(v) => v / (SAMPLES_PER_WAVELENGTH * HIGHEST_FREQUENCY_HZ),
-            None => 1.0 / (SAMPLES_PER_WAVELENGTH * HIGHEST_FREQUENCY_HZ),
-        };
-        let mut warnings = Vec::new();
-        let (mut coarsest, mut coarsest_line, mut intervals) = (0.0f64, 0, 0);
-        for (i, w) in s.positions.windows(2).enumerate() {
-            let spacing = w[1] - w[0];
-            if spacing > limit {
-                intervals += 1;
-                if spacing > coarsest {
-                    (coarsest, coarsest_line) = (spacing, s.lines[i + 1]);
+    /// Adds the sample at position `p` ([m] or [s]) of height `z_m` [m], read on `line`.
+    pub(crate) fn push(&mut self, p: f64, z_m: f64, line: u64) -> Result<(), ProfileError> {
+        let column = self.abscissa.column();
+        for (column, value) in [(column, p), ("z_m", z_m)] {
+            if !value.is_finite() {
+                return Err(ProfileError::NonFinite {
+                    file: self.file.to_owned(),
+                    line,
+                    column,
+                    value,
+                });
+            }
+        }
+        if let Some(&previous) = self.positions.last() {
+            if p <= previous {
+                return Err(ProfileError::NotIncreasing {
+                    file: self.file.to_owned(),
+                    line,
+                    column,
+                    value: p,
+                    previous,
+                });
+            }
+            let spacing = p - previous;
+            if spacing > self.spacing_limit {
+                self.coarse_intervals += 1;
+                if spacing > self.coarsest.0 {
+                    self.coarsest = (spacing, line);
                 }
             }
         }
-        if intervals > 0 {
+        if self.positions.len() == self.positions.capacity() {
+            // doubling, as `push` would, but an allocation that fails is an error
+            let more = self.positions.len().max(1024);
+            let bytes = 2 * more * std::mem::size_of::<f64>();
+            let (file, rows) = (self.file, self.positions.len());
+            let out_of_memory = |_| ProfileError::OutOfMemory {
+                file: file.to_owned(),
+                rows,
+                bytes,
+            };
+            self.positions
+                .try_reserve_exact(more)
+                .map_err(out_of_memory)?;
+            self.heights_m
+                .try_reserve_exact(more)
+                .map_err(out_of_memory)?;
+        }
+        self.positions.push(p);
+        self.heights_m.push(z_m);
+        Ok(())
+    }
+
+    /// The road (times from 0, heights from the first sample's) and its warnings; needs at
+    /// least 2 samples.
+    pub(crate) fn finish(self) -> Result<LoadedProfile, ProfileError> {
+        let Self {
+            file,
+            abscissa,
+            units_per_s,
+            fade_in_s,
+            spacing_limit,
+            positions: mut times_s,
+            mut heights_m,
+            coarsest,
+            coarse_intervals,
+        } = self;
+        if times_s.len() < 2 {
+            return Err(ProfileError::TooFewRows {
+                file: file.to_owned(),
+                rows: times_s.len(),
+            });
+        }
+        let mut warnings = Vec::new();
+        if coarse_intervals > 0 {
             warnings.push(ProfileWarning::CoarseSpacing {
-                file: err_file(),
-                line: coarsest_line,
-                spacing: coarsest,
-                limit,
-                unit: if s.abscissa == Abscissa::DistanceM {
+                file: file.to_owned(),
+                line: coarsest.1,
+                spacing: coarsest.0,
+                limit: spacing_limit,
+                unit: if abscissa == Abscissa::DistanceM {
                     "m"
                 } else {
                     "s"
                 },
-                intervals,
+                intervals: coarse_intervals,
             });
         }
-
-        let (p0, z0) = (s.positions[0], s.heights_m[0]);
+        // in place, so the road takes no more memory than the samples read
+        let (p0, z0) = (times_s[0], heights_m[0]);
+        for p in &mut times_s {
+            // divided, not multiplied by 1/v: a sample written at x by `write_profile_csv` is
+            // then at exactly the time x / v it was sampled at
+            *p = (*p - p0) / units_per_s;
+        }
+        for z in &mut heights_m {
+            *z -= z0;
+        }
+        times_s.shrink_to_fit();
+        heights_m.shrink_to_fit();
         let road = ProfileRoad {
-            times_s: s
-                .positions
-                .iter()
-                // divided, not multiplied by 1/v: a sample written at x by
-                // `write_profile_csv` is then at exactly the time x / v it was sampled at
-                .map(|p| (p - p0) / units_per_s)
-                .collect(),
-            heights_m: s.heights_m.iter().map(|z| z - z0).collect(),
+            samples: Arc::new(Playback { times_s, heights_m }),
             fade_in_s,
         };
         Ok(LoadedProfile { road, warnings })
-    }
-
-    /// Time of the last sample [s]: the default length of a run on this profile.
-    pub fn duration_s(&self) -> f64 {
-        *self.times_s.last().expect("a profile has >= 2 samples")
-    }
-
-    /// Number of samples.
-    pub fn len(&self) -> usize {
-        self.times_s.len()
-    }
-
-    /// Always false: a profile has at least 2 samples (for clippy's `len` rule).
-    pub fn is_empty(&self) -> bool {
-        self.times_s.is_empty()
-    }
-
-    /// Fade-in duration [s] (0 for none).
-    pub fn fade_in_s(&self) -> f64 {
-        self.fade_in_s
     }
 }
 
 impl Road for ProfileRoad {
     fn height(&self, t_s: f64) -> f64 {
-        let (t, z) = (&self.times_s, &self.heights_m);
+        let (t, z) = (&self.samples.times_s, &self.samples.heights_m);
         // before the start, and NaN: the first height, 0
         if t_s.is_nan() || t_s <= 0.0 {
             return 0.0;
@@ -473,8 +613,8 @@ mod csv;
 #[cfg(test)]
 mod tests;
 
-pub(crate) use csv::read_capped;
 pub use csv::{
     EXAMPLE_ROWS, EXAMPLE_SEED, EXAMPLE_SPACING_M, example_profile_csv, parse_csv,
     write_profile_csv,
 };
+pub(crate) use csv::{Lines, open_data_file};

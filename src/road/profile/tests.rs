@@ -158,21 +158,17 @@ fn every_bad_file_is_refused_naming_file_line_and_rule() {
 }
 
 #[test]
-fn an_oversized_file_is_refused_after_reading_at_most_the_cap() {
+fn an_oversized_file_is_refused_from_its_size_before_it_is_read() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("big.csv");
-    let mut f = std::io::BufWriter::new(std::fs::File::create(&path).unwrap());
-    f.write_all(b"x_m,z_m\n").unwrap();
-    let row = b"1000000.000000,0.00000000000000000\n";
-    for _ in 0..=(MAX_PROFILE_BYTES as usize / row.len()) {
-        f.write_all(row).unwrap();
-    }
-    drop(f);
+    // sparse: one byte over the cap takes no disk
+    let f = std::fs::File::create(&path).unwrap();
+    f.set_len(MAX_PROFILE_BYTES + 1).unwrap();
     let e = ProfileRoad::from_csv_file(&path, Some(1.0), 0.0).unwrap_err();
     assert!(matches!(e, ProfileError::TooLarge { .. }), "{e}");
     assert!(
         e.to_string()
-            .contains("big.csv: larger than the cap of 8388608 bytes (8 MiB)"),
+            .contains("big.csv: larger than the cap of 2147483648 bytes (2048 MiB)"),
         "{e}"
     );
     let missing = ProfileRoad::from_csv_file(&dir.path().join("none.csv"), Some(1.0), 0.0);
@@ -182,12 +178,83 @@ fn an_oversized_file_is_refused_after_reading_at_most_the_cap() {
             .to_string()
             .contains("none.csv: cannot read it")
     );
-    // the same bytes given in memory are refused too
-    let big = vec![b' '; MAX_PROFILE_BYTES as usize + 1];
-    assert!(matches!(
-        load(std::str::from_utf8(&big).unwrap(), None),
-        Err(ProfileError::TooLarge { .. })
-    ));
+}
+
+#[test]
+fn a_stream_is_read_up_to_the_cap_and_lines_up_to_theirs() {
+    // a reader that grows past the cap (as a file being written could) stops there
+    let rows: String = std::iter::once("x_m,z_m\n".to_string())
+        .chain((0..10).map(|i| format!("{i},0\n")))
+        .collect();
+    let cap = rows.len() as u64 - 1;
+    let e = ProfileRoad::from_csv_reader("grow.csv", rows.as_bytes(), cap, Some(1.0), 0.0);
+    assert!(
+        e.unwrap_err()
+            .to_string()
+            .contains("larger than the cap of"),
+        "a stream one byte over the cap"
+    );
+    let ok = ProfileRoad::from_csv_reader(
+        "x.csv",
+        b"x_m,z_m\n0,0\n1,0\n".as_slice(),
+        16,
+        Some(1.0),
+        0.0,
+    );
+    assert!(ok.is_ok(), "exactly at the cap: {ok:?}");
+    // an endless line (`/dev/zero`'s zeros) stops at the line cap, naming the line
+    let endless = std::io::BufReader::new(std::io::Read::take(std::io::repeat(b'0'), 1 << 40));
+    let e = ProfileRoad::from_csv_reader("zeros", endless, u64::MAX, Some(1.0), 0.0).unwrap_err();
+    assert!(
+        matches!(e, ProfileError::LineTooLong { line: 1, .. }),
+        "{e}"
+    );
+    assert!(
+        e.to_string()
+            .contains("zeros, line 1: longer than 65536 bytes"),
+        "{e}"
+    );
+    // a long row after good ones
+    let text = format!("t_s,z_m\n0,0\n1,{}\n", "0".repeat(MAX_LINE_BYTES));
+    let e = load(&text, None).unwrap_err();
+    assert!(
+        matches!(e, ProfileError::LineTooLong { line: 3, .. }),
+        "{e}"
+    );
+}
+
+#[test]
+fn fifos_devices_and_directories_are_refused_without_being_read() {
+    let dir = tempfile::tempdir().unwrap();
+    let fifo = dir.path().join("pipe.csv");
+    let made = std::process::Command::new("mkfifo").arg(&fifo).status();
+    if made.is_ok_and(|s| s.success()) {
+        // opening a FIFO for reading would block until a writer comes: refused before that
+        let e = ProfileRoad::from_csv_file(&fifo, Some(1.0), 0.0).unwrap_err();
+        assert!(
+            e.to_string()
+                .contains("it is a FIFO (named pipe), not a regular file"),
+            "{e}"
+        );
+    }
+    for (path, kind) in [
+        (std::path::Path::new("/dev/zero"), "a character device"),
+        (dir.path(), "a directory"),
+    ] {
+        let e = ProfileRoad::from_csv_file(path, Some(1.0), 0.0).unwrap_err();
+        assert!(matches!(e, ProfileError::NotAFile { .. }), "{e}");
+        assert!(e.to_string().contains(kind), "{e}");
+    }
+}
+
+#[test]
+fn rows_are_checked_as_they_come_so_the_first_bad_line_is_named() {
+    // line 3 is not finite and line 5 not a number: line 3 is reported
+    let e = load("t_s,z_m\n0,0\n1,inf\n2,0\n3,x\n", None).unwrap_err();
+    assert!(matches!(e, ProfileError::NonFinite { line: 3, .. }), "{e}");
+    // the speed is checked before any row
+    let e = load("x_m,z_m\n0,0\n0,0\n", None).unwrap_err();
+    assert!(matches!(e, ProfileError::Speed { .. }), "{e}");
 }
 
 #[test]
