@@ -34,6 +34,8 @@ use susp::tune::decision::DecisionVector;
 use susp::tune::design::DesignError;
 use susp::tune::run::TuneError;
 
+use crate::memory;
+
 /// The columns of a run, in the order and with the names of the CLI's CSV.
 pub const COLUMNS: [&str; 13] = susp::io::csv_out::COLUMNS;
 /// The eight tuned FSTSMC gains, in decision-vector order.
@@ -140,6 +142,9 @@ pub enum Failure {
     },
     /// The run could not give a result for another reason (exit code 1 of the CLI).
     Failed(String),
+    /// The arrays asked for do not fit in memory (Python's `MemoryError`); nothing was run, or
+    /// the run's memory was released.
+    Memory(String),
 }
 
 impl From<InputError> for Failure {
@@ -320,13 +325,28 @@ pub struct Columns {
 }
 
 impl Columns {
-    fn new(steps: usize, every: usize) -> Self {
-        let every = every.max(1);
-        let rows = steps / every + 1;
-        Self {
-            every,
-            values: std::array::from_fn(|_| Vec::with_capacity(rows)),
+    /// Rows a run of `steps` steps keeps, every `every`-th step from step 0.
+    fn rows(steps: usize, every: usize) -> usize {
+        steps / every.max(1) + 1
+    }
+
+    /// Bytes the columns of a run of `steps` steps take: 13 columns of 8-byte values.
+    fn bytes(steps: usize, every: usize) -> u64 {
+        (Self::rows(steps, every) as u64).saturating_mul((COLUMNS.len() * 8) as u64)
+    }
+
+    /// Room for every row of a run of `steps` steps, allocated fallibly: `None` when the
+    /// allocator refuses (the vectors taken so far are freed).
+    fn try_new(steps: usize, every: usize) -> Option<Self> {
+        let rows = Self::rows(steps, every);
+        let mut values: [Vec<f64>; 13] = Default::default();
+        for column in &mut values {
+            column.try_reserve_exact(rows).ok()?;
         }
+        Some(Self {
+            every: every.max(1),
+            values,
+        })
     }
 }
 
@@ -355,13 +375,36 @@ pub struct SimOutcome {
 
 /// Runs the configured controller on the configured road with `gains`, keeping every
 /// `every`-th sample: the run of `susp simulate` (its metrics use every step).
-pub fn simulate(config: &Config, gains: &Gains, every: usize) -> Result<SimOutcome, InputError> {
+///
+/// The columns' size is checked against the memory available ([`memory::check`]) before the
+/// run, and allocated fallibly: either failing is a [`Failure::Memory`] naming the size and
+/// the arguments (`duration`, `every`) that set it.
+pub fn simulate(config: &Config, gains: &Gains, every: usize) -> Result<SimOutcome, Failure> {
     let road_kind = config.road;
+    let timing = config.timing_for(road_kind);
+    let (steps, every) = (timing.steps(), every.max(1));
+    let what = || {
+        format!(
+            "the run's {} columns of {} rows (duration = {} s at dt = {} s, every = {every}; \
+             shorten `duration` or keep fewer rows with a larger `every`)",
+            COLUMNS.len(),
+            Columns::rows(steps, every),
+            timing.duration_s,
+            timing.dt_s,
+        )
+    };
+    memory::check(&what(), Columns::bytes(steps, every)).map_err(Failure::Memory)?;
+    let mut columns = Columns::try_new(steps, every).ok_or_else(|| {
+        Failure::Memory(format!(
+            "{} need {}, which could not be allocated (nothing was run)",
+            what(),
+            memory::describe(Columns::bytes(steps, every))
+        ))
+    })?;
     let scenario = config
         .scenario(road_kind, config.controller)
         .map_err(|e| InputError::plain(e.to_string()))?;
     let timing = scenario.timing;
-    let mut columns = Columns::new(timing.steps(), every);
     let mut controller = config.controller(config.controller, gains);
     let result = susp::scenario::run(&scenario, &mut controller, &mut columns);
     Ok(SimOutcome {
@@ -505,6 +548,18 @@ pub fn tune(
     threads: usize,
     stop: &AtomicBool,
 ) -> Result<TuneOutcome, Failure> {
+    let settings = &config.tune;
+    let colony = settings.abc.colony_size;
+    let plants = settings.design.robust.draws + 1;
+    memory::check(
+        &format!(
+            "the tune's colony of {colony} bees over {} cycles on {plants} plant(s) \
+             (`tune.colony`, `tune.cycles`, `tune.robust.draws`)",
+            settings.abc.cycles
+        ),
+        tune_bytes(colony, settings.abc.cycles, plants),
+    )
+    .map_err(Failure::Memory)?;
     let isa = Isa::detect();
     let lanes = (isa != Isa::Scalar).then_some(isa);
     let tuning = config
@@ -577,6 +632,17 @@ pub fn tune(
             tuned_metrics: entries(&t.tuned_metrics),
         })
     })?
+}
+
+/// An upper estimate of what a tune holds [bytes]: per bee its food source, candidate and
+/// evaluation (at most 11 coordinates, a few copies each: 1 KiB), per cycle a history record,
+/// per plant its scenarios (4 KiB).
+fn tune_bytes(colony: usize, cycles: usize, plants: usize) -> u64 {
+    let record = std::mem::size_of::<CycleRecord>() as u64;
+    (colony as u64)
+        .saturating_mul(1024)
+        .saturating_add((cycles as u64 + 1).saturating_mul(record))
+        .saturating_add((plants as u64).saturating_mul(4096))
 }
 
 /// A tune that could not run, sorted the way the CLI sorts it into exit codes.
@@ -737,12 +803,21 @@ pub fn robust_chunk(
         ))
         .into());
     }
+    let (road_kinds, kinds) = roads_and_controllers(roads, controllers, false)?;
+    let cells = road_kinds.len() * kinds.len();
+    memory::check(
+        &format!(
+            "the sweep's draws {start}..{stop} on {cells} road-controller cell(s) (fewer `draws`, \
+             or more chunks)"
+        ),
+        robust_chunk_bytes(start, stop, cells),
+    )
+    .map_err(Failure::Memory)?;
     // The stream up to `stop` is generated and its head dropped: seven uniforms per draw,
     // a few milliseconds for a million draws, far less than one run.
     let draws = robust::draws(seed, stop, spread)
         .map_err(|e| InputError::plain(format!("spread: {e}")))?
         .split_off(start);
-    let (road_kinds, kinds) = roads_and_controllers(roads, controllers, false)?;
     let scenarios = scenarios(config, &road_kinds)?;
     let controllers: Vec<(ControllerKind, Gains)> = kinds
         .iter()
@@ -778,6 +853,19 @@ pub fn robust_chunk(
             })
             .collect(),
     })
+}
+
+/// Bytes [`robust_chunk`] holds at most for draws `start..stop` on `cells` cells: the draw
+/// stream up to `stop`, and per draw of the chunk its factors and, per cell, its run's metrics
+/// (as the core keeps them, and as the chunk returns them) and its finite flag.
+fn robust_chunk_bytes(start: usize, stop: usize, cells: usize) -> u64 {
+    let chunk = stop.saturating_sub(start) as u64;
+    let per_run = (std::mem::size_of::<Option<Metrics>>() + 8 * METRICS.len() + 1) as u64;
+    let per_draw = std::mem::size_of::<robust::Draw>() as u64;
+    (stop as u64)
+        .saturating_mul(per_draw)
+        .saturating_add(chunk.saturating_mul(per_draw))
+        .saturating_add(chunk.saturating_mul(cells as u64).saturating_mul(per_run))
 }
 
 /// The statistics of one cell of a sweep: the fraction of finite runs and, per metric, the 5th,
@@ -839,6 +927,27 @@ mod tests {
         assert_eq!(a.vehicle, b.vehicle);
         assert_eq!(a.timing, b.timing);
         assert_eq!(a.vehicle.sprung_mass_kg, 300.0);
+    }
+
+    #[test]
+    fn a_run_too_large_for_memory_is_a_memory_failure_before_it_runs() {
+        // 4000 s at 0.1 ms: 40 million rows of 13 columns, 4.2 GB
+        let config = load_config(
+            &ConfigSource::Default,
+            &[Override::new("sim.duration", 4000.0, "duration=")],
+        )
+        .unwrap();
+        assert_eq!(Columns::bytes(config.timing.steps(), 1), 4_160_000_104);
+        if let Some((free, _)) = memory::available_bytes().filter(|(b, _)| *b < 4_160_000_104) {
+            let Err(Failure::Memory(m)) = simulate(&config, &config.gains, 1) else {
+                panic!("a 4.2 GB run with {free} bytes available");
+            };
+            assert!(m.contains("40000001 rows (duration = 4000 s"), "{m}");
+            assert!(m.contains("need 4.2 GB"), "{m}");
+        }
+        // the allocation is fallible too: a size no allocator gives is refused, not an abort
+        assert!(Columns::try_new(usize::MAX / 2, 1).is_none());
+        assert!(Columns::try_new(10, 1).is_some_and(|c| c.values[12].capacity() >= 11));
     }
 
     #[test]

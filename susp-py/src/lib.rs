@@ -7,6 +7,7 @@
 //! signatures are in `python/susp/_native.pyi`.
 
 mod core;
+mod memory;
 
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -14,7 +15,7 @@ use std::sync::mpsc;
 use std::time::Duration;
 
 use numpy::{PyArray1, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
-use pyo3::exceptions::PyRuntimeError;
+use pyo3::exceptions::{PyMemoryError, PyRuntimeError};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
 use toml::{Table, Value};
@@ -53,6 +54,7 @@ fn failure(py: Python<'_>, f: Failure) -> PyErr {
             divergence,
         } => divergence_error(py, &context, &divergence),
         Failure::Failed(message) => PyRuntimeError::new_err(message),
+        Failure::Memory(message) => PyMemoryError::new_err(message),
     }
 }
 
@@ -243,7 +245,7 @@ fn simulate<'py>(
     let s = read_setup(config, config_path, &overrides, gains).map_err(|e| config_error(py, e))?;
     let outcome = py
         .detach(|| core::simulate(&s.config, &s.gains, every))
-        .map_err(|e| config_error(py, e))?;
+        .map_err(|e| failure(py, e))?;
     let out = PyDict::new(py);
     let settings = PyDict::new(py);
     let st = &outcome.settings;

@@ -504,7 +504,10 @@ fn an_interrupted_compare_keeps_the_finished_rows() {
 /// `susp ARGS` in `dir`, and its peak resident memory [bytes] (`ru_maxrss` of this child alone,
 /// from `wait4`), with its exit code and stderr.
 #[cfg(target_os = "linux")]
-#[allow(clippy::zombie_processes, reason = "the child is reaped by wait4, not Child::wait")]
+#[allow(
+    clippy::zombie_processes,
+    reason = "the child is reaped by wait4, not Child::wait"
+)]
 fn run_with_peak_memory(dir: &Path, args: &[&str]) -> (Option<i32>, String, u64) {
     use std::io::Read;
     let mut child = std::process::Command::new(bin())
