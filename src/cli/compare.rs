@@ -500,7 +500,7 @@ fn bars_figure(
         groups: MAIN_METRICS.iter().map(|m| m.1.to_string()).collect(),
         series: active.iter().map(|e| e.kind).collect(),
         panels,
-        x_title: "Metric in % of passive (lower is better)".into(),
+        x_title: crate::io::figure::bars::PERCENT_OF_PASSIVE.into(),
     };
     super::figures::save(
         &out.join(format!("compare-bars{suffix}.png")),

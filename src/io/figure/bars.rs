@@ -15,6 +15,8 @@ use super::{ControllerKind, ControllerStyle, Figure, FigureError, Format, render
 
 /// The x axis ends here [%]: a longer bar is cut and its value written next to it.
 pub const MAX_PERCENT: f64 = 300.0;
+/// The x axis title of `compare-bars.png`.
+pub const PERCENT_OF_PASSIVE: &str = "% of passive (lower is better)";
 /// Height of one bar row group per controller [px].
 pub const BAR_PX: u32 = 34;
 /// Height of a panel without its bars (axis, title, caption) [px].
@@ -39,7 +41,7 @@ pub struct PercentBars {
     pub series: Vec<ControllerKind>,
     /// The panels, top first.
     pub panels: Vec<BarPanel>,
-    /// The x axis title, e.g. `Metric in % of passive (lower is better)`.
+    /// The x axis title, e.g. [`PERCENT_OF_PASSIVE`].
     pub x_title: String,
 }
 

@@ -314,6 +314,102 @@ fn robustness_intervals() {
 }
 
 #[test]
+fn percent_bars_of_compare_with_long_and_cut_bars() {
+    use super::bars::{BarPanel, PERCENT_OF_PASSIVE, PercentBars};
+    let series: Vec<ControllerKind> = ControllerKind::ALL[1..].to_vec();
+    let bars = series.len();
+    let groups: Vec<String> = crate::io::report::compare::MAIN_METRICS
+        .iter()
+        .map(|m| m.1.to_string())
+        .collect();
+    // values up to past the axis end (a cut bar with its value written beside it), and a
+    // missing one (a diverged run)
+    let panel = |caption: &str, scale: f64| BarPanel {
+        caption: caption.into(),
+        values: (0..groups.len())
+            .map(|g| {
+                (0..bars)
+                    .map(|s| (s + g != 3).then_some(scale * (40.0 + 37.0 * (s * g) as f64)))
+                    .collect()
+            })
+            .collect(),
+    };
+    let fig = PercentBars {
+        groups: groups.clone(),
+        series,
+        panels: vec![
+            panel("bump road", 1.0),
+            panel("two-bumps road", 1.4),
+            panel("random road", 0.6),
+        ],
+        x_title: PERCENT_OF_PASSIVE.into(),
+    };
+    let boxes = check("bars", &fig);
+    assert!(boxes.iter().any(|(t, _)| t == PERCENT_OF_PASSIVE));
+    assert!(boxes.iter().any(|(t, _)| t == "peak tyre load ratio"));
+}
+
+#[test]
+fn limit_front_with_both_actuators_and_measured_marks() {
+    use super::limit::LimitFront;
+    use super::style::SeriesStyle;
+    let curve = |bound: f64| -> Vec<(f64, f64)> {
+        (0..40)
+            .map(|i| {
+                let x = 0.02 + 0.004 * i as f64;
+                (x, bound * 0.03 / x + 0.2)
+            })
+            .collect()
+    };
+    let curves: Vec<(Vec<(f64, f64)>, String)> = [0.5, 1.0, 2.0]
+        .iter()
+        .flat_map(|&f| {
+            [
+                (
+                    curve(f),
+                    format!(
+                        "ideal actuator, RMS defl ≤ {:.1} mm ({f}× passive)",
+                        8.0 * f
+                    ),
+                ),
+                (
+                    curve(1.1 * f),
+                    format!("hydraulic, RMS u ≤ 3.33 V, defl ≤ {:.1} mm", 8.0 * f),
+                ),
+            ]
+        })
+        .collect();
+    let fig = LimitFront {
+        x: Axis::new("RMS tyre load ratio", Unit::Dimensionless),
+        y: Axis::new("RMS body acceleration", Unit::MetrePerSecond2),
+        curves: curves
+            .iter()
+            .map(|(points, label)| Series {
+                label,
+                style: SeriesStyle::new(RGBColor(0, 90, 180), super::style::Dash::SOLID),
+                points,
+            })
+            .collect(),
+        marks: vec![
+            Mark {
+                label: "passive (RMS defl 8.1 mm)",
+                objectives: [0.12, 1.1],
+                marker: Marker::Square,
+                color: ControllerKind::Passive.style().color,
+            },
+            Mark {
+                label: "fstsmc (RMS defl 12.3 mm)",
+                objectives: [0.2, 2.3],
+                marker: Marker::Circle,
+                color: ControllerKind::Fstsmc.style().color,
+            },
+        ],
+    };
+    let boxes = check("limit", &fig);
+    assert!(boxes.iter().any(|(t, _)| t.starts_with("hydraulic, RMS u")));
+}
+
+#[test]
 fn fronts_in_two_and_three_objectives() {
     let front: Vec<[f64; 3]> = (0..15)
         .map(|i| {
