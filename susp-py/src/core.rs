@@ -20,8 +20,9 @@ pub use susp::config::Config;
 /// problems end with `(set by dt=)`.
 pub use susp::config::Edit as Override;
 use susp::config::reader::{Problem, Section};
-use susp::config::{self, ConfigError};
-use susp::control::ControllerKind;
+use susp::config::{self, ConfigError, TunedLoop};
+use susp::control::ControllerDesign;
+pub use susp::control::ControllerKind;
 pub use susp::control::Gains;
 use susp::control::gains::TUNED_NAMES;
 use susp::metrics::{self, METRICS, Metrics};
@@ -230,16 +231,44 @@ pub fn resolve_gains(config: &Config, source: &GainsSource) -> Result<Gains, Inp
 /// A validated configuration with the gains of its run: what every call starts from.
 #[derive(Debug, Clone)]
 pub struct Setup {
-    /// The configuration.
+    /// The configuration; with a gains file tuned through a model loop, its force loop is that
+    /// loop with the configuration's gains (the file's loop gains are in `tuned_loop`).
     pub config: Config,
     /// The gains (of the run, or of fstsmc in a comparison or sweep).
     pub gains: Gains,
+    /// A gains file's `[force_loop]`: the loop gains it was tuned with, for fstsmc alone
+    /// ([`TunedLoop::for_mode`]), as the CLI gives them.
+    pub tuned_loop: Option<TunedLoop>,
+}
+
+impl Setup {
+    /// The configuration a run of `kind` uses: the file's loop gains for fstsmc alone.
+    pub fn config_for(&self, kind: ControllerKind) -> Config {
+        let mut config = self.config.clone();
+        if let Some(tuned) = &self.tuned_loop {
+            config.force_loop = tuned.for_mode(kind, &config.force_loop);
+        }
+        config
+    }
+
+    /// The controller design of each entrant of a comparison or sweep: the file's loop gains
+    /// for fstsmc alone, as `susp compare --gains` gives them.
+    fn design_of(&self, e: Entrant) -> ControllerDesign {
+        let d = e.design(&self.config.controller_design());
+        match &self.tuned_loop {
+            Some(tuned) => ControllerDesign {
+                force_loop: tuned.for_mode(e.kind, &d.force_loop),
+                ..d
+            },
+            None => d,
+        }
+    }
 }
 
 /// Reads the configuration with its overrides, then the gains; a gains file's `[force_loop]`
-/// (the loop it was tuned through) sets the configured loop and its gains, and a configuration
-/// that names another loop is bad input naming both
-/// ([`susp::config::Config::check_tuned_loop`]).
+/// (the loop it was tuned through) sets the configured loop, its loop gains are kept for
+/// fstsmc alone (as the CLI does), and a configuration that names another loop is bad input
+/// naming both ([`susp::config::Config::check_tuned_loop`]).
 pub fn setup(
     source: &ConfigSource,
     overrides: &[Override],
@@ -254,15 +283,20 @@ pub fn setup(
             config
                 .check_tuned_loop(tuned, path)
                 .map_err(InputError::from_config)?;
-            config.force_loop = tuned.apply_to(&config.force_loop);
+            config.force_loop.kind = tuned.kind;
         }
         return Ok(Setup {
             config,
             gains: file.gains,
+            tuned_loop: file.force_loop,
         });
     }
     let gains = resolve_gains(&config, gains)?;
-    Ok(Setup { config, gains })
+    Ok(Setup {
+        config,
+        gains,
+        tuned_loop: None,
+    })
 }
 
 /// The eight tuned gains by name.
@@ -726,19 +760,19 @@ fn scenarios(config: &Config, roads: &[RoadKind]) -> Result<Vec<RoadScenarios>, 
 /// Every controller on every road (road-major, passive first), in parallel: the runs of
 /// `susp compare`. A run that diverges is a row with its divergence, not an error.
 pub fn compare(
-    config: &Config,
-    fstsmc_gains: &Gains,
+    setup: &Setup,
     roads: &[String],
     controllers: &[String],
     threads: usize,
 ) -> Result<Vec<CompareRow>, Failure> {
+    let (config, fstsmc_gains) = (&setup.config, &setup.gains);
     let (road_kinds, kinds) = roads_and_controllers(roads, controllers, true)?;
     let scenarios = scenarios(config, &road_kinds)?;
     let gains_of = |kind| gains_of(config, fstsmc_gains, kind);
     let entrants: Vec<Entrant> = kinds.iter().map(|&k| Entrant::plain(k)).collect();
     let cells = on_pool(threads, || {
-        susp::comparison::compare_runs(
-            &config.controller_design(),
+        susp::comparison::compare_runs_with(
+            &|e| setup.design_of(e),
             &scenarios,
             &entrants,
             &gains_of,
@@ -787,8 +821,7 @@ pub struct RobustChunk {
 /// run anywhere and joined in order give the same bits as the whole sweep run at once.
 #[allow(clippy::too_many_arguments)]
 pub fn robust_chunk(
-    config: &Config,
-    fstsmc_gains: &Gains,
+    setup: &Setup,
     roads: &[String],
     controllers: &[String],
     seed: u64,
@@ -818,26 +851,30 @@ pub fn robust_chunk(
     let draws = robust::draws(seed, stop, spread)
         .map_err(|e| InputError::plain(format!("spread: {e}")))?
         .split_off(start);
+    let config = &setup.config;
     let scenarios = scenarios(config, &road_kinds)?;
-    let controllers: Vec<(ControllerKind, Gains)> = kinds
-        .iter()
-        .map(|&k| (k, gains_of(config, fstsmc_gains, k)))
-        .collect();
-    let cells = on_pool(threads, || {
-        robust::robustness(
-            &config.controller_design(),
+    let gains_of = |kind| gains_of(config, &setup.gains, kind);
+    let entrants: Vec<Entrant> = kinds.iter().map(|&k| Entrant::plain(k)).collect();
+    // fstsmc with a gains file's loop gains, the others with the configuration's, as
+    // `susp compare --gains --uncertainty` runs them
+    let sweep = on_pool(threads, || {
+        susp::comparison::sweep(
+            &|e| setup.design_of(e),
             &scenarios,
-            &controllers,
+            &entrants,
+            &gains_of,
             &draws,
+            spread,
+            seed,
             &Default::default(),
         )
         .expect("never stopped")
     })?;
+    let cells = sweep.cells.into_iter().map(|(_, cell)| cell);
     let width = METRICS.len();
     Ok(RobustChunk {
         factors: draws.iter().flat_map(|d| d.factors).collect(),
         cells: cells
-            .into_iter()
             .map(|c| RobustCell {
                 road: c.road.name(),
                 controller: c.kind.name(),
@@ -979,6 +1016,54 @@ mod tests {
     }
 
     #[test]
+    fn a_gains_files_loop_gains_go_to_fstsmc_alone_as_in_the_cli() {
+        let gains = Gains::paper();
+        let mut text: String = TUNED_NAMES
+            .iter()
+            .zip(gains.tuned_vector())
+            .map(|(k, v)| format!("{k} = {v:?}\n"))
+            .collect();
+        text.push_str("[force_loop]\nkind = \"flow\"\nk_f = 1901.0\n");
+        let path = std::env::temp_dir().join(format!("susp-py-flow-{}.toml", std::process::id()));
+        std::fs::write(&path, text).unwrap();
+        let overrides = [Override::new("sim.duration", 0.3, "duration=")];
+        let tuned = setup(
+            &ConfigSource::Default,
+            &overrides,
+            &GainsSource::File(path.clone()),
+        );
+        std::fs::remove_file(&path).unwrap();
+        let tuned = tuned.unwrap();
+        assert_eq!(tuned.config.force_loop.kind.name(), "flow");
+        // the flow loop with the configuration's k_f, and with the file's for every mode
+        let untuned = Setup {
+            tuned_loop: None,
+            ..tuned.clone()
+        };
+        let everywhere = Setup {
+            config: tuned.config_for(ControllerKind::Fstsmc),
+            ..untuned.clone()
+        };
+        assert_ne!(everywhere.config.force_loop, untuned.config.force_loop);
+        let names = ["fstsmc".to_string(), "lqr".to_string()];
+        let rows = |s: &Setup| compare(s, &["bump".to_string()], &names, 1).unwrap();
+        let (t, u, e) = (rows(&tuned), rows(&untuned), rows(&everywhere));
+        let metrics = |rows: &[CompareRow], name: &str| {
+            rows.iter()
+                .find(|r| r.controller == name)
+                .unwrap()
+                .metrics
+                .clone()
+                .unwrap()
+        };
+        // fstsmc with the file's k_f; lqr with the configuration's
+        assert_eq!(metrics(&t, "fstsmc"), metrics(&e, "fstsmc"));
+        assert_ne!(metrics(&t, "fstsmc"), metrics(&u, "fstsmc"));
+        assert_eq!(metrics(&t, "lqr"), metrics(&u, "lqr"));
+        assert_ne!(metrics(&t, "lqr"), metrics(&e, "lqr"));
+    }
+
+    #[test]
     fn the_summary_of_joined_chunks_is_the_summary_of_the_whole() {
         let config = load_config(
             &ConfigSource::Default,
@@ -987,8 +1072,12 @@ mod tests {
         .unwrap();
         let roads = ["bump".to_string()];
         let kinds = ["fstsmc".to_string()];
-        let chunk =
-            |a, b| robust_chunk(&config, &config.gains, &roads, &kinds, 7, 0.3, a, b, 1).unwrap();
+        let setup = Setup {
+            gains: config.gains,
+            config,
+            tuned_loop: None,
+        };
+        let chunk = |a, b| robust_chunk(&setup, &roads, &kinds, 7, 0.3, a, b, 1).unwrap();
         let whole = chunk(0, 6);
         let (head, tail) = (chunk(0, 4), chunk(4, 6));
         let joined: Vec<f64> = [head.factors, tail.factors].concat();

@@ -244,7 +244,7 @@ fn simulate<'py>(
 ) -> PyResult<Bound<'py, PyDict>> {
     let s = read_setup(config, config_path, &overrides, gains).map_err(|e| config_error(py, e))?;
     let outcome = py
-        .detach(|| core::simulate(&s.config, &s.gains, every))
+        .detach(|| core::simulate(&s.config_for(s.config.controller), &s.gains, every))
         .map_err(|e| failure(py, e))?;
     let out = PyDict::new(py);
     let settings = PyDict::new(py);
@@ -339,7 +339,12 @@ fn tune<'py>(
     let s = read_setup(config, config_path, &overrides, gains).map_err(|e| config_error(py, e))?;
     let stop = AtomicBool::new(false);
     let (result, signal) = interruptible(py, &stop, || {
-        core::tune(&s.config, &s.gains, threads, &stop)
+        core::tune(
+            &s.config_for(core::ControllerKind::Fstsmc),
+            &s.gains,
+            threads,
+            &stop,
+        )
     });
     let t = result.map_err(|f| failure(py, f))?;
     let out = PyDict::new(py);
@@ -441,7 +446,7 @@ fn compare<'py>(
 ) -> PyResult<Bound<'py, PyList>> {
     let s = read_setup(config, config_path, &overrides, gains).map_err(|e| config_error(py, e))?;
     let rows = py
-        .detach(|| core::compare(&s.config, &s.gains, &roads, &controllers, threads))
+        .detach(|| core::compare(&s, &roads, &controllers, threads))
         .map_err(|f| failure(py, f))?;
     let out = PyList::empty(py);
     for row in rows {
@@ -484,19 +489,7 @@ fn robust_chunk<'py>(
 ) -> PyResult<Bound<'py, PyDict>> {
     let s = read_setup(config, config_path, &overrides, gains).map_err(|e| config_error(py, e))?;
     let chunk = py
-        .detach(|| {
-            core::robust_chunk(
-                &s.config,
-                &s.gains,
-                &roads,
-                &controllers,
-                seed,
-                spread,
-                start,
-                stop,
-                threads,
-            )
-        })
+        .detach(|| core::robust_chunk(&s, &roads, &controllers, seed, spread, start, stop, threads))
         .map_err(|f| failure(py, f))?;
     let width = core::metric_keys().len();
     let out = PyDict::new(py);
