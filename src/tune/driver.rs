@@ -18,6 +18,12 @@ pub(crate) trait Cycles {
 
     /// The record of the current state, after cycle `cycle` (0: the initial state).
     fn record(&self, cycle: usize) -> Self::Record;
+
+    /// Whether the run has spent its budget of evaluations (default: never; the cycle count
+    /// alone ends it). Checked before every phase, as the stop flag.
+    fn exhausted(&self) -> bool {
+        false
+    }
 }
 
 /// The records of a run, and how it ended.
@@ -33,14 +39,15 @@ pub(crate) struct History<R> {
 ///
 /// The stop flag is checked before every phase. Once it is seen set, no further phase runs: the
 /// cycle in progress gets a (partial) record if one of its phases ran, and the run ends
-/// interrupted.
+/// interrupted. A spent budget ([`Cycles::exhausted`]) ends the run the same way, not
+/// interrupted; `cycles` may then be `usize::MAX`.
 pub(crate) fn run_cycles<C: Cycles>(
     run: &mut C,
     cycles: usize,
     stop: &AtomicBool,
     on_cycle: &mut dyn FnMut(&C::Record),
 ) -> History<C::Record> {
-    let mut records = Vec::with_capacity(cycles + 1);
+    let mut records = Vec::with_capacity(cycles.min(4096) + 1);
     let mut record = |run: &C, cycle: usize| {
         let r = run.record(cycle);
         on_cycle(&r);
@@ -50,8 +57,9 @@ pub(crate) fn run_cycles<C: Cycles>(
     let mut interrupted = false;
     'cycles: for cycle in 1..=cycles {
         for phase in 0..C::PHASES {
-            if stop.load(Ordering::Relaxed) {
-                interrupted = true;
+            let stopped = stop.load(Ordering::Relaxed);
+            if stopped || run.exhausted() {
+                interrupted = stopped;
                 if phase > 0 {
                     record(run, cycle);
                 }

@@ -18,6 +18,9 @@ pub(super) struct Colony {
     pub(super) best_x: Vec<f64>,
     pub(super) best: Evaluation,
     pub(super) evaluations: usize,
+    /// Largest number of evaluations of the run (`usize::MAX`: the cycles alone end it); a
+    /// phase that would pass it evaluates only its first candidates.
+    pub(super) budget: usize,
     neighbour: Neighbour,
 }
 
@@ -43,6 +46,7 @@ impl Colony {
             trials: vec![0; sources],
             best: Evaluation::DIVERGED,
             evaluations: 0,
+            budget: usize::MAX,
             neighbour,
         };
         for (i, &e) in evals.iter().enumerate() {
@@ -59,6 +63,11 @@ impl Colony {
 
     fn sources(&self) -> usize {
         self.evals.len()
+    }
+
+    /// How many of `n` candidates the budget lets a phase evaluate (all of them without one).
+    fn affordable(&self, n: usize) -> usize {
+        n.min(self.budget.saturating_sub(self.evaluations))
     }
 
     fn position(&self, i: usize) -> &[f64] {
@@ -118,6 +127,8 @@ impl Colony {
         for i in 0..self.sources() {
             self.push_neighbour(i, bounds, rng, &mut candidates);
         }
+        // every candidate is drawn; a budget cuts the phase to its first ones
+        candidates.truncate(self.affordable(self.sources()) * self.dim);
         let evals = evaluate_points(problem, &candidates, self.dim);
         for (i, (candidate, &e)) in candidates.chunks_exact(self.dim).zip(&evals).enumerate() {
             self.greedy(i, candidate, e);
@@ -138,6 +149,7 @@ impl Colony {
             chosen.push(i);
             self.push_neighbour(i, bounds, rng, &mut candidates);
         }
+        candidates.truncate(self.affordable(self.sources()) * self.dim);
         let evals = evaluate_points(problem, &candidates, self.dim);
         for ((&i, candidate), &e) in chosen
             .iter()
@@ -158,6 +170,9 @@ impl Colony {
         let Some(i) = scout_source(&self.trials, limit) else {
             return;
         };
+        if self.affordable(1) == 0 {
+            return;
+        }
         let mut x = Vec::with_capacity(self.dim);
         bounds.push_uniform_point(rng, &mut x);
         let e = evaluate_points(problem, &x, self.dim)[0];
@@ -311,6 +326,7 @@ mod tests {
             best_x: vec![0.0; dim],
             best: Evaluation::feasible(0.0),
             evaluations: 0,
+            budget: usize::MAX,
             neighbour: Neighbour::OneDimension,
         };
         let bounds = Bounds::new(vec![-10.0; dim], vec![10.0; dim]).unwrap();
@@ -348,6 +364,7 @@ mod tests {
             best_x: vec![0.0; dim],
             best: Evaluation::feasible(0.0),
             evaluations: 0,
+            budget: usize::MAX,
             neighbour: Neighbour::OneDimension,
         };
         let bounds = Bounds::new(vec![-10.0; dim], vec![10.0; dim]).unwrap();

@@ -138,6 +138,16 @@ pub enum AbcError {
         "modification_rate = {0} is invalid: it must be in (0, 1] (a probability per dimension)"
     )]
     ModificationRate(f64),
+    /// A budget smaller than the initial food sources.
+    #[error(
+        "evaluations = {evaluations} is too small for the ABC: it must be >= the {sources} food sources (colony_size / 2) evaluated first"
+    )]
+    Evaluations {
+        /// The budget.
+        evaluations: usize,
+        /// The food sources.
+        sources: usize,
+    },
     /// Invalid bounds.
     #[error("{0}")]
     Bounds(#[from] BoundsError),
@@ -176,15 +186,41 @@ pub fn minimize_with<P: Problem<Output = Evaluation> + ?Sized>(
     stop: &AtomicBool,
     on_cycle: &mut dyn FnMut(&CycleRecord),
 ) -> Result<AbcResult, AbcError> {
+    minimize_within(problem, bounds, settings, neighbour, None, stop, on_cycle)
+}
+
+/// [`minimize_with`] at a budget: with `evaluations = Some(n)` the run ends after `n`
+/// evaluations instead of after `settings.cycles` cycles (the phase that reaches `n` evaluates
+/// only its first candidates, all its random numbers drawn as without a budget), so that the
+/// ABC is compared with [`super::de`] and [`super::cmaes`] at equal cost. `n` must be at least
+/// the number of food sources (the initial ones). `None` is [`minimize_with`].
+pub fn minimize_within<P: Problem<Output = Evaluation> + ?Sized>(
+    problem: &P,
+    bounds: &Bounds,
+    settings: &AbcSettings,
+    neighbour: Neighbour,
+    evaluations: Option<usize>,
+    stop: &AtomicBool,
+    on_cycle: &mut dyn FnMut(&CycleRecord),
+) -> Result<AbcResult, AbcError> {
     settings.validate()?;
     bounds.validate()?;
     neighbour.validate()?;
     let dim = bounds.dimension();
     let sources = settings.food_sources();
+    if let Some(n) = evaluations
+        && n < sources
+    {
+        return Err(AbcError::Evaluations {
+            evaluations: n,
+            sources,
+        });
+    }
     let limit = settings.limit.unwrap_or(sources * dim);
     let mut rng = rng::seeded(settings.seed);
 
-    let colony = Colony::initial(problem, bounds, sources, neighbour, &mut rng);
+    let mut colony = Colony::initial(problem, bounds, sources, neighbour, &mut rng);
+    colony.budget = evaluations.unwrap_or(usize::MAX);
     let mut run = AbcRun {
         problem,
         bounds,
@@ -192,7 +228,12 @@ pub fn minimize_with<P: Problem<Output = Evaluation> + ?Sized>(
         rng,
         colony,
     };
-    let history = run_cycles(&mut run, settings.cycles, stop, on_cycle);
+    let cycles = if evaluations.is_some() {
+        usize::MAX
+    } else {
+        settings.cycles
+    };
+    let history = run_cycles(&mut run, cycles, stop, on_cycle);
     let colony = run.colony;
     Ok(AbcResult {
         best_x: colony.best_x,
@@ -230,5 +271,9 @@ impl<P: Problem<Output = Evaluation> + ?Sized> Cycles for AbcRun<'_, P> {
 
     fn record(&self, cycle: usize) -> CycleRecord {
         self.colony.record(cycle)
+    }
+
+    fn exhausted(&self) -> bool {
+        self.colony.evaluations >= self.colony.budget
     }
 }
