@@ -1,5 +1,7 @@
 //! Tuning: the one problem trait every optimizer takes ([`problem`], with the outputs of
-//! [`evaluation`]) and the cycle driver they share (`driver`), a generic constrained Artificial Bee Colony ([`abc`]), a multi-objective one
+//! [`evaluation`]) and the cycle driver they share (`driver`), a generic constrained Artificial
+//! Bee Colony ([`abc`]), differential evolution ([`de`]) and IPOP-CMA-ES ([`cmaes`]) beside it
+//! (chosen by [`optimizer`]), a multi-objective one
 //! ([`moabc`]) with its [`hypervolume`], log/linear search spaces ([`space`]), the suspension
 //! cost they minimize ([`cost`]), the decision vector of each force loop ([`decision`]), the
 //! design problem ([`design`]), what `susp tune` is asked to
@@ -7,13 +9,16 @@
 //! the Python package).
 
 pub mod abc;
+pub mod cmaes;
 pub mod cost;
+pub mod de;
 pub mod decision;
 pub mod design;
 pub(crate) mod driver;
 pub mod evaluation;
 pub mod hypervolume;
 pub mod moabc;
+pub mod optimizer;
 pub mod problem;
 pub mod run;
 pub mod settings;
