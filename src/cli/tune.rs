@@ -1,4 +1,4 @@
-//! `susp tune`: ABC over the FSTSMC's decision vector (its sliding-mode gains and its force
+//! `susp tune`: ABC (or DE, CMA-ES: `--optimizer`, at a budget `--evaluations`) over the FSTSMC's decision vector (its sliding-mode gains and its force
 //! loop's, [`crate::tune::decision`]), in parallel, the same bits on any number of threads; Ctrl-C ends after the current phase and still writes the best so far.
 //!
 //! The flow is [`crate::tune::run::Tuning`] (shared with the Python package), its problem
@@ -34,6 +34,7 @@ use crate::road::RoadKind;
 use crate::tune::Normalize;
 use crate::tune::abc::CycleRecord;
 use crate::tune::decision::Candidate;
+use crate::tune::optimizer::Optimizer;
 use crate::tune::run::{TuneError, Tuning};
 
 /// Arguments of `susp tune`.
@@ -55,6 +56,14 @@ pub struct TuneArgs {
     /// Seed of the search (overrides `tune.seed`; default 1).
     #[arg(long)]
     pub seed: Option<u64>,
+    /// Optimizer: abc (default, the paper's), de (jDE) or cmaes (IPOP-CMA-ES) (overrides
+    /// `tune.optimizer`).
+    #[arg(long, value_parser = clap::builder::PossibleValuesParser::new(crate::tune::optimizer::Optimizer::NAMES))]
+    pub optimizer: Option<String>,
+    /// Budget: stop the optimizer after N evaluations (overrides `tune.evaluations`; default:
+    /// the ABC runs its cycles, de and cmaes colony / 2 + cycles x colony evaluations).
+    #[arg(long, value_name = "N", allow_negative_numbers = true)]
+    pub evaluations: Option<i64>,
     /// Worker threads (default: all cores). The result does not depend on it.
     #[arg(long, value_parser = clap::value_parser!(u64).range(1..=1024))]
     pub threads: Option<u64>,
@@ -119,8 +128,40 @@ pub fn run(args: &TuneArgs) -> anyhow::Result<()> {
     let stop = super::signals::stop_on_signal();
 
     let roads: Vec<&str> = config.tune.roads.iter().map(|r| r.name()).collect();
+    let search = tuning.search();
+    let budget = search.budget();
+    let dim = problem.space().bounds().dimension();
+    let method = match (search.optimizer, budget) {
+        (Optimizer::Abc, None) => format!(
+            "ABC: colony {}, {} cycle{}",
+            settings.colony_size,
+            settings.cycles,
+            if settings.cycles == 1 { "" } else { "s" },
+        ),
+        (Optimizer::Abc, Some(n)) => {
+            format!("ABC: colony {}, {n} evaluations", settings.colony_size)
+        }
+        (Optimizer::De, n) => format!(
+            "DE (jDE): population {}, {} evaluations",
+            crate::tune::de::DeSettings {
+                population: search.population,
+                ..Default::default()
+            }
+            .population_for(dim),
+            n.unwrap_or(0)
+        ),
+        (Optimizer::Cmaes, n) => format!(
+            "IPOP-CMA-ES: first population {}, {} evaluations",
+            crate::tune::cmaes::CmaesSettings {
+                population: search.population,
+                ..Default::default()
+            }
+            .population_for(dim),
+            n.unwrap_or(0)
+        ),
+    };
     note!(
-        "tuning fstsmc{} on {} ({} plant{} each) with ABC: colony {}, {} cycle{}, seed {}, {} thread{}, {} lane{}",
+        "tuning fstsmc{} on {} ({} plant{} each) with {}, seed {}, {} thread{}, {} lane{}",
         match config.force_loop.kind {
             ForceLoopKind::Pid => String::new(),
             other => format!(" through the {} force loop", other.name()),
@@ -128,16 +169,14 @@ pub fn run(args: &TuneArgs) -> anyhow::Result<()> {
         roads.join(" + "),
         problem.plants().len(),
         if problem.plants().len() == 1 { "" } else { "s" },
-        settings.colony_size,
-        settings.cycles,
-        if settings.cycles == 1 { "" } else { "s" },
+        method,
         settings.seed,
         threads,
         if threads == 1 { "" } else { "s" },
         isa.width(),
         if isa.width() == 1 { "" } else { "s" }
     );
-    let mut progress = Progress::new(settings.cycles, !args.common.json);
+    let mut progress = Progress::new(settings.cycles, budget, !args.common.json);
     let tuned = pool
         .install(|| tuning.run(&stop, &mut |record| progress.cycle(record)))
         .map_err(|e| match e {
@@ -316,6 +355,20 @@ pub fn run(args: &TuneArgs) -> anyhow::Result<()> {
 fn load_tune_config(args: &TuneArgs, mut overrides: Overrides) -> anyhow::Result<(Config, Gains)> {
     args.common.apply_to(&mut overrides);
     let mut edits = overrides.edits();
+    if let Some(name) = &args.optimizer {
+        edits.push(Edit::new(
+            "tune.optimizer",
+            toml::Value::String(name.clone()),
+            "--optimizer",
+        ));
+    }
+    if let Some(n) = args.evaluations {
+        edits.push(Edit::new(
+            "tune.evaluations",
+            toml::Value::Integer(n),
+            "--evaluations",
+        ));
+    }
     if let Some(n) = args.robust {
         edits.push(Edit::new(
             "tune.robust.draws",
@@ -354,26 +407,43 @@ fn finite_or_null(v: f64) -> serde_json::Value {
 /// A bar on a terminal, plain lines otherwise (logs, CI).
 struct Progress {
     bar: Option<ProgressBar>,
+    /// Whether the bar counts evaluations (a budget) rather than cycles.
+    evaluations: bool,
 }
 
 impl Progress {
-    fn new(cycles: usize, allow_bar: bool) -> Self {
+    fn new(cycles: usize, budget: Option<usize>, allow_bar: bool) -> Self {
         let bar = (allow_bar && std::io::stderr().is_terminal()).then(|| {
-            let bar = ProgressBar::new(cycles as u64 + 1);
-            if let Ok(style) = ProgressStyle::with_template(
-                "{bar:40} cycle {pos}/{len} {msg} [{elapsed_precise}, eta {eta}]",
-            ) {
+            let (len, template) = match budget {
+                None => (
+                    cycles as u64 + 1,
+                    "{bar:40} cycle {pos}/{len} {msg} [{elapsed_precise}, eta {eta}]",
+                ),
+                Some(n) => (
+                    n as u64,
+                    "{bar:40} evaluation {pos}/{len} {msg} [{elapsed_precise}, eta {eta}]",
+                ),
+            };
+            let bar = ProgressBar::new(len);
+            if let Ok(style) = ProgressStyle::with_template(template) {
                 bar.set_style(style);
             }
             bar
         });
-        Self { bar }
+        Self {
+            bar,
+            evaluations: budget.is_some(),
+        }
     }
 
     fn cycle(&mut self, r: &CycleRecord) {
         match &self.bar {
             Some(bar) => {
-                bar.set_position(r.cycle as u64 + 1);
+                bar.set_position(if self.evaluations {
+                    r.evaluations as u64
+                } else {
+                    r.cycle as u64 + 1
+                });
                 bar.set_message(format!("best {:.6}", r.best_cost));
             }
             None => note!(

@@ -30,6 +30,7 @@ use crate::scenario::Scenario;
 use crate::sim::{DEFAULT_DT_S, DEFAULT_TS_S, Limits, Timing};
 use crate::tune::abc::AbcSettings;
 use crate::tune::decision::LOOP_GAINS;
+use crate::tune::optimizer::Optimizer;
 use crate::tune::space::Param;
 use crate::tune::{CostWeights, Normalize, PAPER_BOUNDS, TuneSettings};
 pub use force_loop::TunedLoop;
@@ -684,6 +685,22 @@ fn read_tune(doc: &Table, s: &mut Section, road: RoadKind, p: &mut Vec<Problem>)
             .opt_int("seed", i64::MIN, i64::MAX, p)
             .map_or(d.abc.seed, |v| v as u64),
     };
+    let optimizer = s
+        .opt_choice("optimizer", &Optimizer::NAMES, p)
+        .and_then(|name| Optimizer::from_name(&name))
+        .unwrap_or(d.optimizer);
+    let evaluations = s
+        .opt_int("evaluations", 1, 1_000_000_000_000, p)
+        .map(|v| v as usize);
+    let population = s.opt_int("population", 4, 1_000_000, p).map(|v| v as usize);
+    if population.is_some() && optimizer == Optimizer::Abc {
+        p.push(Problem {
+            key: "tune.population".into(),
+            value: population.unwrap_or(0).to_string(),
+            rule: "is read by optimizer = \"de\" or \"cmaes\" only; the ABC's bees are tune.colony"
+                .into(),
+        });
+    }
     let normalize = match s
         .opt_choice("normalize", &["passive", "none"], p)
         .as_deref()
@@ -756,8 +773,29 @@ fn read_tune(doc: &Table, s: &mut Section, road: RoadKind, p: &mut Vec<Problem>)
     let loop_bounds = read_loop_bounds(&mut b, p);
     b.finish(p);
     let design = design::read_design(&tune_table, s, scales, p);
+    if !design.pareto.is_empty() {
+        // the front is the multi-objective ABC's, which runs its cycles
+        if optimizer != Optimizer::Abc {
+            p.push(Problem {
+                key: "tune.optimizer".into(),
+                value: format!("\"{}\"", optimizer.name()),
+                rule: "must be \"abc\" with [tune.pareto]: a front is searched by the multi-objective ABC only".into(),
+            });
+        }
+        if let Some(n) = evaluations {
+            p.push(Problem {
+                key: "tune.evaluations".into(),
+                value: n.to_string(),
+                rule: "is not read with [tune.pareto]: the multi-objective ABC runs tune.cycles"
+                    .into(),
+            });
+        }
+    }
     TuneSettings {
         abc,
+        optimizer,
+        evaluations,
+        population,
         normalize,
         weights,
         bounds,

@@ -2,8 +2,9 @@
 //! the Python package run the same flow on the same [`DesignProblem`] (the paper's cost, or
 //! `[tune.objective]`, `[tune.constraints]`, log-scaled bounds and robust draws): check the ABC
 //! settings, set the problem up (its passive references), assess passive and the paper's gains,
-//! search with [`abc::minimize_with`] (the neighbour of `tune.modification_rate`), assess the
-//! tuned gains and [`summary::summarize`] the three.
+//! search with the optimizer of `tune.optimizer` ([`optimizer::minimize`]: the ABC with the
+//! neighbour of `tune.modification_rate`, DE or CMA-ES, at the budget of `tune.evaluations`),
+//! assess the tuned gains and [`summary::summarize`] the three.
 //!
 //! [`Tuning::check`] and [`Tuning::new`] do the checks and the set-up, [`Tuning::run`] the
 //! work, so a caller can report bad input before it starts (the CLI checks its output folder
@@ -11,9 +12,10 @@
 
 use std::sync::atomic::AtomicBool;
 
-use super::abc::{self, AbcError, AbcResult, AbcSettings, CycleRecord, Neighbour};
+use super::abc::{AbcResult, AbcSettings, CycleRecord};
 use super::cost::CostSetupError;
 use super::design::{Assessment, DesignError, DesignProblem};
+use super::optimizer::{self, SearchError, SearchSettings};
 use super::settings::TuneSettings;
 use super::summary::{self, Summary};
 use crate::batch::Isa;
@@ -26,9 +28,10 @@ use crate::sim::Divergence;
 /// Why a tune could not start or gave no gains.
 #[derive(Debug, thiserror::Error)]
 pub enum TuneError {
-    /// The colony, cycles or limit of `tune` (or the modification rate) are not usable.
+    /// The colony, cycles or limit of `tune` (or the modification rate, the budget or the
+    /// population) are not usable.
     #[error("tune: {0}")]
-    Settings(AbcError),
+    Settings(SearchError),
     /// The problem could not be set up (a road, the passive reference, the bounds, the spread).
     #[error(transparent)]
     Design(#[from] DesignError),
@@ -72,8 +75,7 @@ impl TuneError {
 #[derive(Debug, Clone)]
 pub struct Tuning {
     problem: DesignProblem,
-    settings: AbcSettings,
-    neighbour: Neighbour,
+    search: SearchSettings,
     base_gains: Gains,
 }
 
@@ -118,7 +120,10 @@ impl Tuned {
 impl Tuning {
     /// The cheap checks of the tune `settings` (colony, cycles, limit), before any run.
     pub fn check(settings: &TuneSettings) -> Result<(), TuneError> {
-        settings.abc.validate().map_err(TuneError::Settings)
+        settings
+            .abc
+            .validate()
+            .map_err(|e| TuneError::Settings(e.into()))
     }
 
     /// Checks `settings` and sets its problem up on `roads`, the scenarios of its roads, for
@@ -135,14 +140,13 @@ impl Tuning {
     ) -> Result<Self, TuneError> {
         Self::check(settings)?;
         let problem = DesignProblem::new(settings, design, roads, base_gains)?.with_lanes(lanes);
-        let neighbour = settings
-            .design
-            .modification_rate
-            .map_or(Neighbour::OneDimension, Neighbour::ModificationRate);
+        let search = SearchSettings::of(settings);
+        search
+            .validate(problem.space().bounds().dimension())
+            .map_err(TuneError::Settings)?;
         Ok(Self {
             problem,
-            settings: settings.abc.clone(),
-            neighbour,
+            search,
             base_gains: *base_gains,
         })
     }
@@ -152,9 +156,14 @@ impl Tuning {
         &self.problem
     }
 
-    /// The ABC settings the search runs with.
+    /// The ABC settings the search runs with (their seed is every optimizer's).
     pub fn settings(&self) -> &AbcSettings {
-        &self.settings
+        &self.search.abc
+    }
+
+    /// The optimizer, its budget and settings.
+    pub fn search(&self) -> &SearchSettings {
+        &self.search
     }
 
     /// Runs the tune on the current rayon pool (the same bits on any number of threads).
@@ -175,11 +184,10 @@ impl Tuning {
             || problem.assess(ControllerKind::Fstsmc, &paper_gains),
         );
         let started = std::time::Instant::now();
-        let search = abc::minimize_with(
+        let search = optimizer::minimize(
             problem,
             problem.space().bounds(),
-            &self.settings,
-            self.neighbour,
+            &self.search,
             stop,
             on_cycle,
         )

@@ -7,6 +7,7 @@ use crate::metrics::MetricInfo;
 use crate::road::RoadKind;
 use crate::tune::abc::AbcSettings;
 use crate::tune::decision::LOOP_GAINS;
+use crate::tune::optimizer::Optimizer;
 use crate::tune::space::{Param, Scale};
 
 /// How the tuning cost's terms are scaled.
@@ -78,8 +79,17 @@ pub const PAPER_BOUNDS: [(f64, f64); 8] = [
 #[derive(Debug, Clone, PartialEq)]
 pub struct TuneSettings {
     /// Colony size, cycles, limit and seed of the ABC (defaults: 100, 20, food sources x
-    /// dimension, 1).
+    /// dimension, 1); the seed is every optimizer's.
     pub abc: AbcSettings,
+    /// `tune.optimizer`: the ABC (default), DE or CMA-ES.
+    pub optimizer: Optimizer,
+    /// `tune.evaluations` / `--evaluations`: the budget that ends any optimizer, >= 1;
+    /// `None` (default): the ABC runs its cycles, DE and CMA-ES as many evaluations as the
+    /// ABC's bees ([`crate::tune::optimizer::SearchSettings::default_evaluations`]).
+    pub evaluations: Option<usize>,
+    /// `tune.population`: DE's population or CMA-ES's first `lambda`; `None` (default): 10 x
+    /// dimension for DE, `4 + floor(3 ln n)` for CMA-ES. Not read by the ABC (`tune.colony`).
+    pub population: Option<usize>,
     /// Scaling of the cost terms (default passive).
     pub normalize: Normalize,
     /// Cost weights.
@@ -175,6 +185,9 @@ impl TuneSettings {
     pub fn for_road(road: RoadKind) -> Self {
         Self {
             abc: AbcSettings::default(),
+            optimizer: Optimizer::Abc,
+            evaluations: None,
+            population: None,
             normalize: Normalize::Passive,
             weights: CostWeights::default(),
             bounds: PAPER_BOUNDS,
