@@ -17,5 +17,6 @@ mod readme;
 mod reliability;
 mod response;
 mod robustness;
+mod standard_optimizers;
 mod tune;
 mod tuned_loops;

@@ -14,11 +14,11 @@ use susp::tune::space::{Mapped, Param, SearchSpace};
 /// g06: min (x1 - 10)^3 + (x2 - 20)^3, g1 = 100 - (x1 - 5)^2 - (x2 - 5)^2 <= 0,
 /// g2 = (x1 - 6)^2 + (x2 - 5)^2 - 82.81 <= 0, 13 <= x1 <= 100, 0 <= x2 <= 100;
 /// optimum -6961.81388 at (14.095, 0.84296), in a thin crescent.
-struct G06 {
+pub(crate) struct G06 {
     /// Lanes per batch, to check that batching changes nothing.
-    width: usize,
+    pub(crate) width: usize,
 }
-const G06_OPTIMUM: f64 = -6961.81388;
+pub(crate) const G06_OPTIMUM: f64 = -6961.81388;
 
 impl Problem for G06 {
     type Output = Evaluation;
@@ -45,7 +45,7 @@ impl Problem for G06 {
 
 /// g08: min -sin^3(2 pi x1) sin(2 pi x2) / (x1^3 (x1 + x2)), g1 = x1^2 - x2 + 1 <= 0,
 /// g2 = 1 - x1 + (x2 - 4)^2 <= 0, 0 <= x <= 10; optimum -0.095825 at (1.22797, 4.24537).
-fn g08(x: &[f64]) -> Evaluation {
+pub(crate) fn g08(x: &[f64]) -> Evaluation {
     use std::f64::consts::TAU;
     let cost = -((TAU * x[0]).sin().powi(3) * (TAU * x[1]).sin()) / (x[0].powi(3) * (x[0] + x[1]));
     let g1 = x[0] * x[0] - x[1] + 1.0;
@@ -171,7 +171,7 @@ fn no_feasible_point_gives_the_least_violating_one_marked_infeasible() {
     assert!(r.history.iter().all(|h| h.best_violation >= 1.0));
 }
 
-fn in_pool<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> T {
+pub(crate) fn in_pool<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> T {
     rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
