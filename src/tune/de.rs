@@ -75,8 +75,10 @@ const JDE_CR0: f64 = 0.9;
 /// Settings of a DE run.
 #[derive(Debug, Clone, PartialEq)]
 pub struct DeSettings {
-    /// Population size `NP`, >= 4 (three partners besides the target); `None`: `10 x
-    /// dimension` (Storn & Price's range is 5 to 10 times the dimension), at least 10.
+    /// Population size `NP`, >= 4 (three partners besides the target); `None`: `5 x
+    /// dimension`, at least 10 (the low end of Storn & Price's 5 to 10 times the dimension:
+    /// measured better than 10 x at `susp tune`'s budgets of about 1000 evaluations, see
+    /// docs/tuning.md).
     pub population: Option<usize>,
     /// Evaluations of the run, >= the population (the initial one is evaluated first).
     pub evaluations: usize,
@@ -100,7 +102,7 @@ impl Default for DeSettings {
 impl DeSettings {
     /// The population size for a problem of dimension `dim`.
     pub fn population_for(&self, dim: usize) -> usize {
-        self.population.unwrap_or((10 * dim).max(10))
+        self.population.unwrap_or((5 * dim).max(10))
     }
 }
 

@@ -87,7 +87,7 @@ pub struct TuneSettings {
     /// `None` (default): the ABC runs its cycles, DE and CMA-ES as many evaluations as the
     /// ABC's bees ([`crate::tune::optimizer::SearchSettings::default_evaluations`]).
     pub evaluations: Option<usize>,
-    /// `tune.population`: DE's population or CMA-ES's first `lambda`; `None` (default): 10 x
+    /// `tune.population`: DE's population or CMA-ES's first `lambda`; `None` (default): 5 x
     /// dimension for DE, `4 + floor(3 ln n)` for CMA-ES. Not read by the ABC (`tune.colony`).
     pub population: Option<usize>,
     /// Scaling of the cost terms (default passive).
