@@ -258,6 +258,7 @@ pub fn run(args: &TuneArgs) -> anyhow::Result<()> {
         let doc = serde_json::json!({
             "roads": roads,
             "seed": settings.seed,
+            "optimizer": search.optimizer.name(),
             "threads": threads,
             "interrupted": result.interrupted,
             "evaluations": result.evaluations,
