@@ -125,6 +125,9 @@ fn may_be_unset(path: &str, road: RoadKind) -> bool {
             | "tune.robust"
             | "tune.pareto"
             | "tune.modification_rate"
+            | "tune.optimizer"
+            | "tune.evaluations"
+            | "tune.population"
     ) || (["road.bump", "road.two_bumps", "road.random"].contains(&path) && path != own)
 }
 
@@ -803,4 +806,58 @@ fn an_override_error_names_its_flag() {
     );
     let ms = problems.iter().find(|p| p.key == "vehicle.ms").unwrap();
     assert!(!ms.rule.contains("set by"), "{ms}");
+}
+
+#[test]
+fn the_optimizer_budget_and_population_are_read_and_bad_values_named() {
+    use susp::tune::optimizer::Optimizer;
+    let c = config::from_str("").unwrap();
+    assert_eq!(
+        (c.tune.optimizer, c.tune.evaluations, c.tune.population),
+        (Optimizer::Abc, None, None)
+    );
+    let c = config::from_str("[tune]\noptimizer = \"cmaes\"\nevaluations = 500\npopulation = 12\n")
+        .unwrap();
+    assert_eq!(
+        (c.tune.optimizer, c.tune.evaluations, c.tune.population),
+        (Optimizer::Cmaes, Some(500), Some(12))
+    );
+    // each problem names the key, the value and what is allowed
+    for (text, key, words) in [
+        (
+            "[tune]\noptimizer = \"pso\"\n",
+            "tune.optimizer",
+            &["\"pso\"", "\"abc\"", "\"de\"", "\"cmaes\""][..],
+        ),
+        (
+            "[tune]\nevaluations = 0\n",
+            "tune.evaluations",
+            &["0", "[1, "][..],
+        ),
+        (
+            "[tune]\noptimizer = \"de\"\npopulation = 3\n",
+            "tune.population",
+            &["3", "[4, "][..],
+        ),
+        (
+            "[tune]\npopulation = 30\n",
+            "tune.population",
+            &["30", "tune.colony", "\"de\""][..],
+        ),
+        (
+            "[tune]\noptimizer = \"de\"\n[tune.pareto]\nobjectives = [\"weighted_rms_accel_m_s2\", \"rms_tire_load_ratio\"]\n",
+            "tune.optimizer",
+            &["\"de\"", "multi-objective ABC"][..],
+        ),
+        (
+            "[tune]\nevaluations = 100\n[tune.pareto]\nobjectives = [\"weighted_rms_accel_m_s2\", \"rms_tire_load_ratio\"]\n",
+            "tune.evaluations",
+            &["100", "tune.cycles"][..],
+        ),
+    ] {
+        let p = assert_rejects(text, key).to_string();
+        for w in words {
+            assert!(p.contains(w), "{p} lacks {w}");
+        }
+    }
 }

@@ -202,27 +202,34 @@ fn ipop_cmaes_solves_10d_rastrigin_in_half_the_runs() {
 /// F = 0.5, CR = 0.9 (Storn & Price 1997) and jDE (Brest et al. 2006). Reference: SciPy 1.17.1's
 /// `differential_evolution(strategy="rand1bin", popsize=10, mutation=0.5, recombination=0.9,
 /// updating="deferred", init="random", polish=False)`, the same synchronous DE/rand/1/bin,
-/// seeds 0..11: median 23 200 (22 500-23 800). Ours, seeds 0..11: rand/1/bin median 23 000 (21 700-24 100),
-/// jDE median 19 600 (18 700-20 300). Tolerance: rand/1/bin's median within 15 % of SciPy's; jDE
-/// no slower than rand/1/bin.
+/// seeds 0..11: median 23 200 (22 500-23 800). Ours, seeds 0..11: rand/1/bin median 23 000
+/// (21 700-24 100), jDE median 19 600 (18 700-20 300). Tolerance: rand/1/bin's median within
+/// 15 % of SciPy's; jDE no slower than rand/1/bin.
 #[test]
 fn de_solves_10d_sphere_as_scipy_does() {
-    let r1b = evaluations_to_1e_8(Method::RandOneBin, sphere, 5.0, 40_000, None, 0..11);
-    let jde = evaluations_to_1e_8(Method::Jde, sphere, 5.0, 40_000, None, 0..11);
+    let r1b = evaluations_to_1e_8(Method::RandOneBin, sphere, 5.0, 40_000, Some(100), 0..11);
+    let jde = evaluations_to_1e_8(Method::Jde, sphere, 5.0, 40_000, Some(100), 0..11);
     let reference = 23_200.0;
     let m = median(&r1b) as f64;
     assert!((m - reference).abs() < 0.15 * reference, "{r1b:?}");
     assert!(median(&jde) <= median(&r1b), "{jde:?} vs {r1b:?}");
 }
 
-/// DE on 10-D Rosenbrock, as above. Reference: SciPy as above, seeds 0..11: median 82 600 (73 400-99 800). Ours:
-/// rand/1/bin median 81 100 (71 700-91 900), jDE median 115 500 (112 400-131 000).
-/// Tolerance: rand/1/bin's median within 20 % of SciPy's; jDE reaches 1e-8 in every run within
-/// 150 000.
+/// DE on 10-D Rosenbrock, as above. Reference: SciPy as above, seeds 0..11: median 82 600
+/// (73 400-99 800). Ours: rand/1/bin median 81 100 (71 700-91 900), jDE median 115 500
+/// (112 400-131 000). Tolerance: rand/1/bin's median within 20 % of SciPy's; jDE reaches 1e-8 in
+/// every run within 150 000.
 #[test]
 fn de_solves_10d_rosenbrock_as_scipy_does() {
-    let r1b = evaluations_to_1e_8(Method::RandOneBin, rosenbrock, 5.0, 150_000, None, 0..11);
-    let jde = evaluations_to_1e_8(Method::Jde, rosenbrock, 5.0, 150_000, None, 0..11);
+    let r1b = evaluations_to_1e_8(
+        Method::RandOneBin,
+        rosenbrock,
+        5.0,
+        150_000,
+        Some(100),
+        0..11,
+    );
+    let jde = evaluations_to_1e_8(Method::Jde, rosenbrock, 5.0, 150_000, Some(100), 0..11);
     let reference = 82_600.0;
     let m = median(&r1b) as f64;
     assert!((m - reference).abs() < 0.2 * reference, "{r1b:?}");
@@ -239,7 +246,7 @@ fn g08_problem() -> Batched<fn(&[f64]) -> Evaluation> {
 
 /// g06 (CEC 2006, Liang et al. 2006; optimum -6961.81388 at (14.095, 0.84296), both constraints
 /// active, a thin crescent) and g08 (optimum -0.095825 at (1.22797, 4.24537)), constraints by
-/// Deb's rules, default populations, 100 000 evaluations at most (CEC 2006 allows 500 000); each
+/// Deb's rules, DE's population 20, CMA-ES's default, 100 000 evaluations at most (CEC 2006 allows 500 000); each
 /// run stops at the first generation within the tolerance of the ABC's tests (1e-2 on g06, 1e-6
 /// on g08). jDE and CMA-ES reach both; DE/rand/1/bin at F = 0.5, CR = 0.9 reaches g08 but not
 /// g06 (measured: -5652, -6529, -6547 for seeds 0..3 with NP = 40 at 100 000 evaluations), one
@@ -249,6 +256,8 @@ fn jde_and_cmaes_reach_the_g06_and_g08_optima() {
     let g06 = G06 { width: 1 };
     let g08_bounds = Bounds::new(vec![0.0; 2], vec![10.0; 2]).unwrap();
     for method in [Method::Jde, Method::Cmaes, Method::RandOneBin] {
+        // NP = 20 (10 x dimension; the default 10 is too few for g06's crescent: -6947.9 for seed 0)
+        let population = (!matches!(method, Method::Cmaes)).then_some(20);
         for seed in 0..3 {
             if !matches!(method, Method::RandOneBin) {
                 let r = run_to(
@@ -256,7 +265,7 @@ fn jde_and_cmaes_reach_the_g06_and_g08_optima() {
                     &g06,
                     &g06_bounds(),
                     100_000,
-                    None,
+                    population,
                     seed,
                     G06_OPTIMUM + 1e-2,
                 );
@@ -272,7 +281,7 @@ fn jde_and_cmaes_reach_the_g06_and_g08_optima() {
                 &g08_problem(),
                 &g08_bounds,
                 20_000,
-                None,
+                population,
                 seed,
                 f64::NEG_INFINITY,
             );
@@ -381,7 +390,7 @@ fn the_budget_ends_every_optimizer_after_exactly_n_evaluations() {
             optimizer: Optimizer::De,
             abc: AbcSettings::default(),
             neighbour: Neighbour::OneDimension,
-            evaluations: Some(10),
+            evaluations: Some(5),
             population: None,
         },
         &AtomicBool::new(false),
@@ -389,7 +398,7 @@ fn the_budget_ends_every_optimizer_after_exactly_n_evaluations() {
     )
     .unwrap_err();
     assert!(
-        e.to_string().contains("evaluations = 10") && e.to_string().contains("population (20)"),
+        e.to_string().contains("evaluations = 5") && e.to_string().contains("population (10)"),
         "{e}"
     );
 }

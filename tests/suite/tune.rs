@@ -194,6 +194,12 @@ fn tune_rejects_bad_settings_with_exit_2() {
             "tune.bounds.c",
         ),
         (vec![], Some("[vehicle]\nms = nan\n"), "vehicle.ms"),
+        (vec!["--evaluations", "0"], None, "--evaluations"),
+        (
+            vec!["--optimizer", "de", "--evaluations", "10"],
+            None,
+            "evaluations = 10 is too small for differential evolution: it must be >= the population (40)",
+        ),
     ] {
         let out = dir.path().join("out");
         let mut cmd = susp();
@@ -267,4 +273,63 @@ fn ctrl_c_ends_after_the_phase_and_keeps_the_best_so_far() {
         leftovers.is_empty(),
         "no temporary files remain: {leftovers:?}"
     );
+}
+
+/// `susp tune --optimizer de|cmaes --evaluations N`: the same files on 1 and 2 threads and 1 or
+/// 4 lanes, exactly N evaluations, and the written gains cost what the history says.
+#[test]
+fn de_and_cmaes_tunes_give_the_same_bits_on_any_threads_and_lanes() {
+    for optimizer in ["de", "cmaes"] {
+        let run = |threads: &str, lanes: &str| {
+            let dir = tempfile::tempdir().unwrap();
+            let r = susp()
+                .args([
+                    "tune",
+                    "--optimizer",
+                    optimizer,
+                    "--evaluations",
+                    "45",
+                    "--seed",
+                    "5",
+                    "--duration",
+                    "0.5",
+                    "--threads",
+                    threads,
+                    "--lanes",
+                    lanes,
+                ])
+                .env_remove("SUSP_ISA")
+                .arg("--out")
+                .arg(dir.path())
+                .output()
+                .unwrap();
+            assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+            let files: Vec<Vec<u8>> = ["gains.toml", "history.csv"]
+                .iter()
+                .map(|f| std::fs::read(dir.path().join(f)).unwrap())
+                .collect();
+            files
+        };
+        let reference = run("1", "1");
+        let history = String::from_utf8(reference[1].clone()).unwrap();
+        let last = history.lines().last().unwrap();
+        assert_eq!(last.split(',').nth(1), Some("45"), "{history}");
+        assert!(String::from_utf8_lossy(&reference[0]).contains("; 45 evaluations;"));
+        let mut widths: Vec<String> = susp::batch::Isa::available()
+            .into_iter()
+            .map(|isa| isa.width().to_string())
+            .collect();
+        widths.dedup();
+        for lanes in &widths {
+            for threads in ["1", "2"] {
+                if (threads, lanes.as_str()) != ("1", "1") {
+                    assert_eq!(
+                        run(threads, lanes),
+                        reference,
+                        "{optimizer}: {threads} threads, {lanes} lanes"
+                    );
+                }
+            }
+        }
+    }
 }
