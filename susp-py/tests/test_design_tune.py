@@ -130,3 +130,32 @@ def test_a_tune_through_a_model_loop_returns_the_tuned_loop_gains(cli, tmp_path)
             config=BASE + '[force_loop]\nkind = "backstepping"\n', gains=cli.out / "gains.toml"
         )
     assert susp.tune(config=BASE, cycles=1).force_loop is None
+
+
+def test_the_optimizer_and_budget_keys_are_the_clis(cli, tmp_path):
+    # tune.optimizer = "de" and tune.evaluations in a config, read through the library: the
+    # same gains and history as `susp tune` on that config; cmaes by keyword as by --optimizer
+    config = tmp_path / "de.toml"
+    text = DESIGN.replace("[tune]\n", '[tune]\noptimizer = "de"\nevaluations = 120\npopulation = 20\n')
+    config.write_text(text)
+    done = cli.run("tune", "--config", str(config), "--json")
+    assert done.returncode in (0, 1), done.stderr
+    doc = json.loads(done.stdout)
+    result = susp.tune(config=config)
+    assert result.summary["evaluations"] == doc["evaluations"] == 120
+    written = gains_file(cli.out / "gains.toml")
+    assert {k: written[k] for k in susp.TUNED_GAINS} == result.gains == doc["best_gains"]
+    assert list(result.history["best_cost"]) == [h["best_cost"] for h in doc["history"]]
+    # generations of 20 after the initial 20: 0, 20, ..., 120 evaluations
+    assert list(result.history["evaluations"]) == list(range(20, 121, 20))
+
+    done = cli.run("tune", "--config", str(tmp_path / "de.toml"), "--optimizer", "cmaes", "--json")
+    assert done.returncode in (0, 1), done.stderr
+    by_flag = json.loads(done.stdout)
+    by_keyword = susp.tune(config=config, optimizer="cmaes")
+    assert by_keyword.gains == by_flag["best_gains"]
+    assert by_keyword.summary["evaluations"] == 120
+    assert by_keyword.gains != result.gains
+
+    with pytest.raises(susp.ConfigError, match=r"tune\.optimizer.*\"pso\".*abc.*de.*cmaes"):
+        susp.tune(config=BASE, optimizer="pso")

@@ -43,6 +43,9 @@ _TUNE_KEYS = {
     "cycles": "tune.cycles",
     "colony": "tune.colony",
     "limit": "tune.limit",
+    "optimizer": "tune.optimizer",
+    "evaluations": "tune.evaluations",
+    "population": "tune.population",
     "road_seed": "road.random.seed",
     **_TIMING,
 }
@@ -310,10 +313,11 @@ def tune(
     threads: int | None = None,
     **overrides: Any,
 ) -> TuneResult:
-    """Tunes the eight FSTSMC gains with the Artificial Bee Colony: ``susp tune``, the same
-    library call and bits. The config's design keys apply as on the command line
-    (``[tune.objective]``, ``[tune.constraints]``, log-scaled ``[tune.bounds]``,
-    ``tune.robust``, ``tune.modification_rate``); a ``[tune.pareto]`` front is CLI-only
+    """Tunes the eight FSTSMC gains with the Artificial Bee Colony (or ``tune.optimizer`` =
+    ``"de"``, ``"cmaes"``): ``susp tune``, the same library call and bits. The config's design
+    keys apply as on the command line (``[tune.objective]``, ``[tune.constraints]``, log-scaled
+    ``[tune.bounds]``, ``tune.robust``, ``tune.modification_rate``, ``tune.optimizer``,
+    ``tune.evaluations``, ``tune.population``); a ``[tune.pareto]`` front is CLI-only
     (``susp tune --pareto``) and raises ``ConfigError``.
 
     Args:
@@ -321,7 +325,8 @@ def tune(
             road).
         config, gains: as for :func:`simulate`; ``gains`` gives the gains not tuned.
         threads: worker threads (``None``: one per core); the result does not depend on it.
-        **overrides: ``seed``, ``cycles``, ``colony``, ``limit`` (as the CLI's flags),
+        **overrides: ``seed``, ``cycles``, ``colony``, ``limit``, ``optimizer``,
+            ``evaluations`` (as the CLI's flags), ``population`` (``tune.population``),
             ``dt``, ``ts``, ``duration`` and ``road_seed`` (of the random road).
 
     Ctrl-C stops the search after the current phase and raises ``KeyboardInterrupt`` with the
