@@ -171,9 +171,8 @@ fn cmaes_solves_10d_sphere_as_fast_as_pycma() {
 }
 
 /// IPOP-CMA-ES on 10-D Rosenbrock (`[-5, 5]^10`): evaluations to f < 1e-8. Reference: pycma
-/// 4.6.0 as above, seeds 0..11: median 6091, range 5381-6901, no restart needed; Hansen &
-/// Ostermeier (2001), Evol. Comput. 9(2), Fig. 6, report the same order (about 6000 for
-/// n = 10 with lambda = 10). Ours, seeds 0..11: median 7230; 8 runs 6060-7950 and 3 that
+/// 4.6.0 as above, seeds 0..11: median 6091, range 5381-6901, no restart needed. Ours, seeds
+/// 0..11: median 7230; 8 runs 6060-7950 and 3 that
 /// first end in Rosenbrock's local minimum near (-1, 1, ..., 1) and restart (17170-30550).
 /// Tolerance: our median within 30 % of pycma's; every run within the budget (60 000).
 #[test]
@@ -187,9 +186,8 @@ fn cmaes_solves_10d_rosenbrock_about_as_fast_as_pycma() {
 
 /// IPOP-CMA-ES on 10-D Rastrigin (`[-5.12, 5.12]^10`) at the CEC 2005 budget of 10^4 n =
 /// 100 000 evaluations: success = f < 1e-8. Reference: pycma 4.6.0 with IPOP
-/// (`restarts=9, incpopsize=2`, active CMA as by default), 20 seeds: 14 successes (0.70);
-/// Auger & Hansen (2005), IEEE CEC 2005 pp. 1769-1776, solve the shifted Rastrigin (F9) in
-/// 10-D in most of their 25 runs at this budget. Ours, seeds 0..20: 10 successes (0.50).
+/// (`restarts=9, incpopsize=2`, active CMA as by default; the IPOP scheme of Auger & Hansen
+/// 2005), 20 seeds: 14 successes (0.70). Ours, seeds 0..20: 10 successes (0.50).
 /// Tolerance: at least 8 of 20 (the binomial standard deviation at 0.5 is 2.2 runs).
 #[test]
 fn ipop_cmaes_solves_10d_rastrigin_in_half_the_runs() {
