@@ -2,8 +2,9 @@
 //! bit-reproducible, at a budget of evaluations.
 //!
 //! **Algorithm.** The (mu/mu_w, lambda)-CMA-ES as in Hansen (2016), "The CMA Evolution Strategy:
-//! A Tutorial", arXiv:1604.00772, Table 1 (default parameters, positive weights only) and
-//! eq. (38)-(47), the equation numbers cited below; with the IPOP restarts of Auger & Hansen
+//! A Tutorial", arXiv:1604.00772: the algorithm summary of its Appendix A and the default
+//! parameters of its Table 1 (positive weights only), each equation written out below where it
+//! is used; with the IPOP restarts of Auger & Hansen
 //! (2005), "A Restart CMA Evolution Strategy With Increasing Population Size", IEEE CEC 2005,
 //! pp. 1769-1776: each restart doubles `lambda`, starting from `4 + floor(3 ln n)`. A restart
 //! happens when one of their stopping criteria holds (sec. 2 of the paper, and Hansen 2009,
@@ -184,7 +185,7 @@ impl Strategy {
         let total: f64 = raw.iter().sum();
         let weights: Vec<f64> = raw.iter().map(|w| w / total).collect();
         let mu_eff = 1.0 / weights.iter().map(|w| w * w).sum::<f64>();
-        // eq. (55)-(58) of Table 1
+        // Table 1's learning rates and damping
         let c_sigma = (mu_eff + 2.0) / (nf + mu_eff + 5.0);
         let d_sigma = 1.0 + 2.0 * (((mu_eff - 1.0) / (nf + 1.0)).sqrt() - 1.0).max(0.0) + c_sigma;
         let c_c = (4.0 + mu_eff / nf) / (nf + 4.0 + 2.0 * mu_eff / nf);
@@ -216,7 +217,7 @@ impl Strategy {
         }
     }
 
-    /// The `lambda` steps `y_k = B D z_k` (eq. 38-39), `z_k` standard normal, drawn serially.
+    /// The `lambda` steps `y_k = B D z_k` (sampling), `z_k` standard normal, drawn serially.
     fn sample(&self, rng: &mut SuspRng) -> Vec<DVector<f64>> {
         (0..self.lambda)
             .map(|_| {
@@ -227,34 +228,34 @@ impl Strategy {
             .collect()
     }
 
-    /// The update of eq. (41)-(47) from the steps ranked best first (`order`), then the
+    /// The update (recombination, step-size control, covariance adaptation) from the steps ranked best first (`order`), then the
     /// eigen-decomposition; whether the run must restart (a stopping criterion).
     fn update(&mut self, steps: &[DVector<f64>], order: &[usize], evals: &[Evaluation]) -> bool {
         let n = self.n as f64;
-        // eq. (41): <y>_w = sum w_i y_i:lambda; m += sigma <y>_w (c_m = 1)
+        // recombination: <y>_w = sum w_i y_i:lambda; m += sigma <y>_w (c_m = 1)
         let mut y_w = DVector::zeros(self.n);
         for (w, &k) in self.weights.iter().zip(order) {
             y_w.axpy(*w, &steps[k], 1.0);
         }
         self.mean.axpy(self.sigma, &y_w, 1.0);
-        // eq. (43): p_sigma with C^(-1/2) = B D^-1 B^T
+        // p_sigma = (1 - c_s) p_sigma + sqrt(c_s (2 - c_s) mu_eff) C^(-1/2) <y>_w, C^(-1/2) = B D^-1 B^T
         let c_inv_sqrt_y = &self.b * (self.b.transpose() * &y_w).component_div(&self.d);
         let cs = self.c_sigma;
         self.p_sigma =
             &self.p_sigma * (1.0 - cs) + c_inv_sqrt_y * (cs * (2.0 - cs) * self.mu_eff).sqrt();
         let g = (self.generation + 1) as f64;
         let ps_norm = self.p_sigma.norm();
-        // h_sigma of Hansen (2016), below eq. (45)
+        // h_sigma: ||p_sigma|| / sqrt(1 - (1 - c_s)^(2 (g + 1))) < (1.4 + 2 / (n + 1)) E||N(0, I)||
         let h_sigma = ps_norm / (1.0 - (1.0 - cs).powf(2.0 * g)).sqrt()
             < (1.4 + 2.0 / (n + 1.0)) * self.chi_n;
         let cc = self.c_c;
-        // eq. (45)
+        // p_c = (1 - c_c) p_c + h_sigma sqrt(c_c (2 - c_c) mu_eff) <y>_w
         self.p_c *= 1.0 - cc;
         if h_sigma {
             self.p_c
                 .axpy((cc * (2.0 - cc) * self.mu_eff).sqrt(), &y_w, 1.0);
         }
-        // eq. (47), positive weights: C = (1 + c1 delta - c1 - cmu) C + c1 p_c p_c^T + cmu sum
+        // positive weights: C = (1 + c1 delta - c1 - cmu) C + c1 p_c p_c^T + cmu sum
         let delta = if h_sigma { 0.0 } else { cc * (2.0 - cc) };
         let mut c = &self.c * (1.0 + self.c_1 * delta - self.c_1 - self.c_mu);
         c.ger(self.c_1, &self.p_c, &self.p_c, 1.0);
@@ -263,7 +264,7 @@ impl Strategy {
         }
         // symmetric by construction; average away the rounding
         self.c = (&c + c.transpose()) * 0.5;
-        // eq. (44)
+        // sigma *= exp((c_s / d_s) (||p_sigma|| / E||N(0, I)|| - 1))
         self.sigma *= ((cs / self.d_sigma) * (ps_norm / self.chi_n - 1.0)).exp();
         self.generation += 1;
 

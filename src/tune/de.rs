@@ -10,11 +10,11 @@
 //!   uniform;
 //! - binomial crossover (their eq. 2-3): `u_j = v_j` if `rand_j < CR` or `j = jrand` (one
 //!   uniform dimension, so that `u != x_i`), else `x_ij`;
-//! - selection (their eq. 4): `u` replaces `x_i` if it is not worse.
+//! - selection: `u` replaces `x_i` if it is not worse.
 //!
 //! [`DeStrategy::Jde`] is the self-adaptive jDE of Brest, Greiner, Boskovic, Mernik & Zumer
 //! (2006), "Self-Adapting Control Parameters in Differential Evolution", IEEE Trans. Evol.
-//! Comput. 10(6):646-657, eq. (8)-(9): each target carries its own `F_i` and `CR_i` (initially
+//! Comput. 10(6):646-657, sec. III: each target carries its own `F_i` and `CR_i` (initially
 //! 0.5 and 0.9); the trial is made with `F = F_l + rand * F_u` (`F_l = 0.1`, `F_u = 0.9`) with
 //! probability `tau1 = 0.1`, else `F_i`, and `CR = rand` with probability `tau2 = 0.1`, else
 //! `CR_i`; the new values survive with the trial.
@@ -23,11 +23,10 @@
 //! constraint handling method for genetic algorithms", Comput. Methods Appl. Mech. Engrg.
 //! 186:311-338): the trial replaces the target unless the target is better (a feasible point
 //! beats an infeasible one, two feasible points compare costs, two infeasible ones their
-//! violations), as in the constrained DE of Mezura-Montes et al. **Bounds**: a mutant
-//! coordinate outside `[lo_j, hi_j]` is set half way between the target's coordinate and the
-//! bound it crossed (`(x_ij + lo_j) / 2`), the rule of Price, Storn & Lampinen (2005),
-//! *Differential Evolution: A Practical Approach*, sec. 4.6.1, so every trial lies in the box
-//! with no extra draw.
+//! violations). **Bounds**: a mutant coordinate outside `[lo_j, hi_j]` is set half way
+//! between the target's coordinate and the bound it crossed (`(x_ij + lo_j) / 2`), a rule of
+//! Price, Storn & Lampinen (2005), *Differential Evolution: A Practical Approach to Global
+//! Optimization* (Springer), so every trial lies in the box with no extra draw.
 //!
 //! **Reproducibility**, as the ABC ([`super::abc`]): each generation first draws all its random
 //! numbers serially from one seeded [`SuspRng`] (per target, in order: jDE's `F` and `CR`
@@ -249,7 +248,7 @@ impl<P: Problem<Output = Evaluation> + ?Sized> DeRun<'_, P> {
         for i in 0..np {
             let (f, cr) = match self.strategy {
                 DeStrategy::RandOneBin { f, cr } => (f, cr),
-                // Brest et al. (2006), eq. (8)-(9)
+                // Brest et al. (2006): F and CR self-adapted
                 DeStrategy::Jde => {
                     let f = if rng::unit(rng) < JDE_TAU1 {
                         JDE_F_L + rng::unit(rng) * JDE_F_U
@@ -292,7 +291,7 @@ impl<P: Problem<Output = Evaluation> + ?Sized> DeRun<'_, P> {
         let evals = evaluate_points(self.problem, &trials, dim);
         for (i, (u, &e)) in trials.chunks_exact(dim).zip(&evals).enumerate() {
             self.note(u, e);
-            // Storn & Price's eq. (4), by Deb's rules: the trial wins unless it is worse
+            // Storn & Price's selection, by Deb's rules: the trial wins unless it is worse
             if !self.evals[i].is_better_than(&e) {
                 self.positions[i * dim..(i + 1) * dim].copy_from_slice(u);
                 self.evals[i] = e;
