@@ -583,12 +583,16 @@ pub fn tune(
     stop: &AtomicBool,
 ) -> Result<TuneOutcome, Failure> {
     let settings = &config.tune;
-    let colony = settings.abc.colony_size;
+    // the ABC's colony, or DE's / CMA-ES's population if larger
+    let colony = settings
+        .abc
+        .colony_size
+        .max(settings.population.unwrap_or(0));
     let plants = settings.design.robust.draws + 1;
     memory::check(
         &format!(
-            "the tune's colony of {colony} bees over {} cycles on {plants} plant(s) \
-             (`tune.colony`, `tune.cycles`, `tune.robust.draws`)",
+            "the tune's colony of {colony} candidates over {} cycles on {plants} plant(s) \
+             (`tune.colony` or `tune.population`, `tune.cycles`, `tune.robust.draws`)",
             settings.abc.cycles
         ),
         tune_bytes(colony, settings.abc.cycles, plants),
