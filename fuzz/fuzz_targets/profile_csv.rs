@@ -20,6 +20,7 @@ fuzz_target!(|data: &[u8]| {
             let z_m = road.height(t_s);
             assert!(z_m.is_finite(), "height {z_m} at t = {t_s} s");
         }
-        for _ in loaded.warnings.iter().map(ToString::to_string) {}
+        // every warning formats
+        let _: Vec<String> = loaded.warnings.iter().map(ToString::to_string).collect();
     }
 });

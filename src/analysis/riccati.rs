@@ -271,17 +271,22 @@ mod tests {
         }
     }
 
-    #[test]
-    fn double_integrator_in_closed_form() {
-        // x'' = u, J = int x^2 + u^2: K = [1, sqrt 2], P = [[sqrt 2, 1], [1, sqrt 2]]
-        // (Anderson & Moore, example 3.3-1). A is marginal, so start from a stabilizing K0.
-        let care = Care {
+    /// x'' = u with J = int x^2 + u^2.
+    fn double_integrator() -> Care {
+        Care {
             a: m(2, 2, &[0.0, 1.0, 0.0, 0.0]),
             b: m(2, 1, &[0.0, 1.0]),
             q: m(2, 2, &[1.0, 0.0, 0.0, 0.0]),
             r: m(1, 1, &[1.0]),
             n: m(2, 1, &[0.0, 0.0]),
-        };
+        }
+    }
+
+    #[test]
+    fn double_integrator_in_closed_form() {
+        // x'' = u, J = int x^2 + u^2: K = [1, sqrt 2], P = [[sqrt 2, 1], [1, sqrt 2]]
+        // (Anderson & Moore, example 3.3-1). A is marginal, so start from a stabilizing K0.
+        let care = double_integrator();
         let sol = care.solve_from(&m(1, 2, &[1.0, 1.0])).unwrap();
         let s2 = 2f64.sqrt();
         assert!((&sol.k - m(1, 2, &[1.0, s2])).norm() < 1e-13);
@@ -294,13 +299,7 @@ mod tests {
     fn sign_function_needs_no_stabilizing_start_and_agrees_with_newton_kleinman() {
         // the double integrator is marginal, so Newton-Kleinman cannot start from 0; the sign
         // function reaches the closed form of Anderson & Moore's example 3.3-1 without a K0
-        let care = Care {
-            a: m(2, 2, &[0.0, 1.0, 0.0, 0.0]),
-            b: m(2, 1, &[0.0, 1.0]),
-            q: m(2, 2, &[1.0, 0.0, 0.0, 0.0]),
-            r: m(1, 1, &[1.0]),
-            n: m(2, 1, &[0.0, 0.0]),
-        };
+        let care = double_integrator();
         let sol = care.solve_by_sign_function().unwrap();
         let s2 = 2f64.sqrt();
         assert!((&sol.k - m(1, 2, &[1.0, s2])).norm() < 1e-13);

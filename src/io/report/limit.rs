@@ -290,14 +290,10 @@ pub fn limit_text(study: &LimitStudy) -> String {
     let columns: Vec<FrontColumn> = study
         .curves
         .iter()
-        .map(|c| FrontColumn {
-            deflection_m: c.deflection_m,
-            deflection_factor: c.deflection_factor,
-            cells: c
-                .points
-                .iter()
-                .map(|(f, l)| (*f, l.as_ref().map(|l| l.point.rms.body_accel_m_s2)))
-                .collect(),
+        .map(|c| {
+            FrontColumn::of(c.deflection_m, c.deflection_factor, &c.points, |l| {
+                l.point.rms.body_accel_m_s2
+            })
         })
         .collect();
     push_front_table(&mut t, &columns, p.tyre_load_ratio);
@@ -433,14 +429,10 @@ fn hydraulic_text(t: &mut String, study: &LimitStudy, h: &HydraulicStudy) {
     let columns: Vec<FrontColumn> = h
         .curves
         .iter()
-        .map(|c| FrontColumn {
-            deflection_m: c.deflection_m,
-            deflection_factor: c.deflection_factor,
-            cells: c
-                .points
-                .iter()
-                .map(|(f, l)| (*f, l.as_ref().map(|l| l.point.rms.body_accel_m_s2)))
-                .collect(),
+        .map(|c| {
+            FrontColumn::of(c.deflection_m, c.deflection_factor, &c.points, |l| {
+                l.point.rms.body_accel_m_s2
+            })
         })
         .collect();
     push_front_table(t, &columns, study.passive.tyre_load_ratio);
@@ -452,6 +444,26 @@ struct FrontColumn {
     deflection_m: f64,
     deflection_factor: f64,
     cells: Vec<(f64, Option<f64>)>,
+}
+
+impl FrontColumn {
+    /// The column of a curve's `points` (per tyre-load bound, a limit point or `None`), each
+    /// point read by `accel` [m/s^2].
+    fn of<T>(
+        deflection_m: f64,
+        deflection_factor: f64,
+        points: &[(f64, Option<T>)],
+        accel: impl Fn(&T) -> f64,
+    ) -> Self {
+        Self {
+            deflection_m,
+            deflection_factor,
+            cells: points
+                .iter()
+                .map(|(f, l)| (*f, l.as_ref().map(&accel)))
+                .collect(),
+        }
+    }
 }
 
 /// The rest of a front table after its title: the header (one column per deflection bound)
