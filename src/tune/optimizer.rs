@@ -169,51 +169,150 @@ pub enum SearchError {
     /// CMA-ES's settings.
     #[error(transparent)]
     Cmaes(#[from] CmaesError),
+    /// A caller's own [`Minimizer`] could not run: its name and why.
+    #[error("tune: the optimizer {optimizer} could not run: {reason}")]
+    Other {
+        /// [`Minimizer::name`].
+        optimizer: String,
+        /// Why, in words.
+        reason: String,
+    },
 }
 
-/// Minimizes `problem` over `bounds` with the optimizer of `settings`; `on_cycle` sees every
-/// history record as it completes, `stop` ends the run after the current phase or generation.
-pub fn minimize<P: Problem<Output = Evaluation> + ?Sized>(
-    problem: &P,
+/// A single-objective optimizer: what `susp tune` searches with. The ABC
+/// ([`AbcSearch`]), jDE ([`DeSettings`]) and IPOP-CMA-ES ([`CmaesSettings`]) implement it, and
+/// so can a caller's own: [`super::run::Tuning::run_with`] runs any `Minimizer` on the tune's problem
+/// and writes the same summary.
+///
+/// The contract the built-in three keep, which an implementation should keep too:
+/// - constraints by Deb's rules ([`Evaluation::is_better_than`]): the best point is the
+///   lowest-cost feasible one, or the least-violating one while none is feasible;
+/// - at most the budget it was given, counted in [`SearchResult::evaluations`] (each record's
+///   `evaluations` cumulative, the last equal to the total);
+/// - its points handed to [`Problem::evaluate_batch`] in chunks of [`Problem::batch_width`]
+///   (they may run in parallel), with every random number drawn serially in between, so that
+///   the same seed gives the same bits on any thread count and lane width;
+/// - `stop` ends it after the current phase or generation, with `interrupted` set, and
+///   `on_cycle` sees every history record as it completes.
+pub trait Minimizer {
+    /// Its name in `[tune] optimizer` (or the caller's own for its optimizer).
+    fn name(&self) -> &str;
+
+    /// Minimizes `problem` over `bounds`.
+    fn minimize(
+        &self,
+        problem: &dyn Problem<Output = Evaluation>,
+        bounds: &Bounds,
+        stop: &AtomicBool,
+        on_cycle: &mut dyn FnMut(&CycleRecord),
+    ) -> Result<SearchResult, SearchError>;
+}
+
+/// The ABC as a [`Minimizer`]: its settings, neighbour rule and optional budget (`None`: it
+/// runs `abc.cycles`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct AbcSearch {
+    /// Colony, cycles, limit and seed.
+    pub abc: AbcSettings,
+    /// The neighbour rule (`tune.modification_rate`).
+    pub neighbour: Neighbour,
+    /// Budget of evaluations; `None`: `abc.cycles` cycles.
+    pub evaluations: Option<usize>,
+}
+
+impl Minimizer for AbcSearch {
+    fn name(&self) -> &str {
+        Optimizer::Abc.name()
+    }
+
+    fn minimize(
+        &self,
+        problem: &dyn Problem<Output = Evaluation>,
+        bounds: &Bounds,
+        stop: &AtomicBool,
+        on_cycle: &mut dyn FnMut(&CycleRecord),
+    ) -> Result<SearchResult, SearchError> {
+        Ok(abc::minimize_within(
+            problem,
+            bounds,
+            &self.abc,
+            self.neighbour,
+            self.evaluations,
+            stop,
+            on_cycle,
+        )?)
+    }
+}
+
+impl Minimizer for DeSettings {
+    fn name(&self) -> &str {
+        Optimizer::De.name()
+    }
+
+    fn minimize(
+        &self,
+        problem: &dyn Problem<Output = Evaluation>,
+        bounds: &Bounds,
+        stop: &AtomicBool,
+        on_cycle: &mut dyn FnMut(&CycleRecord),
+    ) -> Result<SearchResult, SearchError> {
+        Ok(de::minimize(problem, bounds, self, stop, on_cycle)?)
+    }
+}
+
+impl Minimizer for CmaesSettings {
+    fn name(&self) -> &str {
+        Optimizer::Cmaes.name()
+    }
+
+    fn minimize(
+        &self,
+        problem: &dyn Problem<Output = Evaluation>,
+        bounds: &Bounds,
+        stop: &AtomicBool,
+        on_cycle: &mut dyn FnMut(&CycleRecord),
+    ) -> Result<SearchResult, SearchError> {
+        Ok(cmaes::minimize(problem, bounds, self, stop, on_cycle)?)
+    }
+}
+
+impl SearchSettings {
+    /// The [`Minimizer`] these settings choose, with its budget and seed.
+    pub fn minimizer(&self) -> Box<dyn Minimizer> {
+        let seed = self.abc.seed;
+        let budget = self.budget();
+        match self.optimizer {
+            Optimizer::Abc => Box::new(AbcSearch {
+                abc: self.abc.clone(),
+                neighbour: self.neighbour,
+                evaluations: budget,
+            }),
+            Optimizer::De => Box::new(DeSettings {
+                population: self.population,
+                evaluations: budget.unwrap_or(0),
+                strategy: DeStrategy::Jde,
+                seed,
+            }),
+            Optimizer::Cmaes => Box::new(CmaesSettings {
+                population: self.population,
+                evaluations: budget.unwrap_or(0),
+                seed,
+            }),
+        }
+    }
+}
+
+/// Minimizes `problem` over `bounds` with the optimizer of `settings` ([`SearchSettings::minimizer`]);
+/// `on_cycle` sees every history record as it completes, `stop` ends the run after the current
+/// phase or generation.
+pub fn minimize(
+    problem: &dyn Problem<Output = Evaluation>,
     bounds: &Bounds,
     settings: &SearchSettings,
     stop: &AtomicBool,
     on_cycle: &mut dyn FnMut(&CycleRecord),
 ) -> Result<SearchResult, SearchError> {
-    let seed = settings.abc.seed;
-    let budget = settings.budget();
-    Ok(match settings.optimizer {
-        Optimizer::Abc => abc::minimize_within(
-            problem,
-            bounds,
-            &settings.abc,
-            settings.neighbour,
-            budget,
-            stop,
-            on_cycle,
-        )?,
-        Optimizer::De => de::minimize(
-            problem,
-            bounds,
-            &DeSettings {
-                population: settings.population,
-                evaluations: budget.unwrap_or(0),
-                strategy: DeStrategy::Jde,
-                seed,
-            },
-            stop,
-            on_cycle,
-        )?,
-        Optimizer::Cmaes => cmaes::minimize(
-            problem,
-            bounds,
-            &CmaesSettings {
-                population: settings.population,
-                evaluations: budget.unwrap_or(0),
-                seed,
-            },
-            stop,
-            on_cycle,
-        )?,
-    })
+    settings
+        .minimizer()
+        .minimize(problem, bounds, stop, on_cycle)
 }

@@ -2,7 +2,7 @@
 //! the Python package run the same flow on the same [`DesignProblem`] (the paper's cost, or
 //! `[tune.objective]`, `[tune.constraints]`, log-scaled bounds and robust draws): check the ABC
 //! settings, set the problem up (its passive references), assess passive and the paper's gains,
-//! search with the optimizer of `tune.optimizer` ([`optimizer::minimize`]: the ABC with the
+//! search with the optimizer of `tune.optimizer` ([`SearchSettings::minimizer`]: the ABC with the
 //! neighbour of `tune.modification_rate`, DE or CMA-ES, at the budget of `tune.evaluations`),
 //! assess the tuned gains and [`summary::summarize`] the three.
 //!
@@ -15,7 +15,7 @@ use std::sync::atomic::AtomicBool;
 use super::abc::{AbcResult, AbcSettings, CycleRecord};
 use super::cost::CostSetupError;
 use super::design::{Assessment, DesignError, DesignProblem};
-use super::optimizer::{self, SearchError, SearchSettings};
+use super::optimizer::{Minimizer, SearchError, SearchSettings};
 use super::settings::TuneSettings;
 use super::summary::{self, Summary};
 use crate::batch::Isa;
@@ -166,11 +166,24 @@ impl Tuning {
         &self.search
     }
 
-    /// Runs the tune on the current rayon pool (the same bits on any number of threads).
-    /// `stop` ends the search after the current phase with the best so far
-    /// (`search.interrupted`); `on_cycle` sees every history record as it completes.
+    /// Runs the tune on the current rayon pool (the same bits on any number of threads) with
+    /// the optimizer of `tune.optimizer`. `stop` ends the search after the current phase with
+    /// the best so far (`search.interrupted`); `on_cycle` sees every history record as it
+    /// completes.
     pub fn run(
         &self,
+        stop: &AtomicBool,
+        on_cycle: &mut dyn FnMut(&CycleRecord),
+    ) -> Result<Tuned, TuneError> {
+        self.run_with(self.search.minimizer().as_ref(), stop, on_cycle)
+    }
+
+    /// [`Tuning::run`] with a given optimizer (a caller's own [`Minimizer`], or one of the
+    /// built-in ones with other settings than the configuration's): the same assessment of
+    /// passive, the paper's and the tuned gains, the same summary.
+    pub fn run_with(
+        &self,
+        minimizer: &dyn Minimizer,
         stop: &AtomicBool,
         on_cycle: &mut dyn FnMut(&CycleRecord),
     ) -> Result<Tuned, TuneError> {
@@ -184,14 +197,9 @@ impl Tuning {
             || problem.assess(ControllerKind::Fstsmc, &paper_gains),
         );
         let started = std::time::Instant::now();
-        let search = optimizer::minimize(
-            problem,
-            problem.space().bounds(),
-            &self.search,
-            stop,
-            on_cycle,
-        )
-        .map_err(TuneError::Settings)?;
+        let search = minimizer
+            .minimize(problem, problem.space().bounds(), stop, on_cycle)
+            .map_err(TuneError::Settings)?;
         let search_seconds = started.elapsed().as_secs_f64();
         if search.best_violation == f64::INFINITY {
             return Err(TuneError::AllDiverged {
@@ -231,6 +239,7 @@ impl Tuning {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::tune::evaluation::Evaluation;
 
     fn short_tune() -> crate::config::Config {
         let mut config = crate::testing::paper_config();
@@ -262,6 +271,83 @@ mod tests {
         .unwrap();
         let bits = |m: &Metrics| m.values().map(|(_, v)| v.to_bits()).collect::<Vec<_>>();
         assert_eq!(bits(&direct), bits(&tuned.tuned_metrics));
+    }
+
+    /// A caller's own optimizer: `n` points on the box's diagonal, `lo + (k + 1) / (n + 1) (hi -
+    /// lo)`, evaluated in one batch, the best by Deb's rules.
+    struct Diagonal {
+        n: usize,
+    }
+
+    impl Minimizer for Diagonal {
+        fn name(&self) -> &str {
+            "diagonal"
+        }
+
+        fn minimize(
+            &self,
+            problem: &dyn crate::tune::problem::Problem<Output = Evaluation>,
+            bounds: &crate::tune::problem::Bounds,
+            _stop: &AtomicBool,
+            on_cycle: &mut dyn FnMut(&CycleRecord),
+        ) -> Result<AbcResult, SearchError> {
+            let dim = bounds.dimension();
+            let points: Vec<f64> = (0..self.n)
+                .flat_map(|k| {
+                    let t = (k + 1) as f64 / (self.n + 1) as f64;
+                    (0..dim).map(move |j| bounds.lo[j] + t * (bounds.hi[j] - bounds.lo[j]))
+                })
+                .collect();
+            let mut out = vec![Evaluation::DIVERGED; self.n];
+            problem.evaluate_batch(&points, &mut out);
+            let k = (1..self.n).fold(0, |b, k| if out[k].is_better_than(&out[b]) { k } else { b });
+            let record = CycleRecord {
+                cycle: 0,
+                evaluations: self.n,
+                best_cost: out[k].cost,
+                best_violation: out[k].violation,
+                mean_cost: f64::INFINITY,
+                feasible_fraction: 0.0,
+            };
+            on_cycle(&record);
+            Ok(AbcResult {
+                best_x: points[k * dim..(k + 1) * dim].to_vec(),
+                best_cost: out[k].cost,
+                best_violation: out[k].violation,
+                history: vec![record],
+                evaluations: self.n,
+                interrupted: false,
+            })
+        }
+    }
+
+    #[test]
+    fn a_callers_own_optimizer_runs_through_the_same_tune() {
+        let config = short_tune();
+        let tuning = config.tuning(&config.gains, None).unwrap();
+        let mut records = 0;
+        let tuned = tuning
+            .run_with(&Diagonal { n: 5 }, &AtomicBool::new(false), &mut |_| {
+                records += 1
+            })
+            .unwrap();
+        assert_eq!((records, tuned.search.evaluations), (1, 5));
+        // Its best is the best of its five points, each scored by the tune's own cost.
+        let cost = config.suspension_cost(&config.gains).unwrap();
+        let bounds = tuning.problem().space().bounds().clone();
+        let best_of_five = (1..=5)
+            .map(|k| {
+                let x: Vec<f64> = (0..bounds.dimension())
+                    .map(|j| bounds.lo[j] + k as f64 / 6.0 * (bounds.hi[j] - bounds.lo[j]))
+                    .collect();
+                cost.of_gains(&tuning.problem().candidate_of(&x).gains)
+            })
+            .fold(f64::INFINITY, f64::min);
+        assert_eq!(tuned.search.best_cost, best_of_five);
+        assert_eq!(tuned.search.best_cost, cost.of_gains(&tuned.best));
+        // The summary holds passive, the paper's and the tuned gains, as with the ABC.
+        assert_eq!(tuned.tuned.cost, tuned.search.best_cost);
+        assert_eq!(tuned.paper.cost, cost.of_gains(&Gains::paper()));
     }
 
     #[test]
