@@ -31,6 +31,7 @@ use crate::sim::{DEFAULT_DT_S, DEFAULT_TS_S, Limits, Timing};
 use crate::tune::abc::AbcSettings;
 use crate::tune::decision::LOOP_GAINS;
 use crate::tune::optimizer::Optimizer;
+use crate::tune::settings::DESIGN_ABC;
 use crate::tune::space::Param;
 use crate::tune::{CostWeights, Normalize, PAPER_BOUNDS, TuneSettings};
 pub use force_loop::TunedLoop;
@@ -670,13 +671,11 @@ pub fn read_gains(
 fn read_tune(doc: &Table, s: &mut Section, road: RoadKind, p: &mut Vec<Problem>) -> TuneSettings {
     let d = TuneSettings::for_road(road);
     // ABC needs two food sources (a partner k != i), so four bees.
-    let abc = AbcSettings {
-        colony_size: s
-            .opt_int("colony", 4, 1_000_000, p)
-            .map_or(d.abc.colony_size, |v| v as usize),
-        cycles: s
-            .opt_int("cycles", 1, 1_000_000, p)
-            .map_or(d.abc.cycles, |v| v as usize),
+    let colony = s.opt_int("colony", 4, 1_000_000, p).map(|v| v as usize);
+    let cycles = s.opt_int("cycles", 1, 1_000_000, p).map(|v| v as usize);
+    let mut abc = AbcSettings {
+        colony_size: colony.unwrap_or(d.abc.colony_size),
+        cycles: cycles.unwrap_or(d.abc.cycles),
         limit: s
             .opt_int("limit", 1, i64::MAX, p)
             .map(|l| l as usize)
@@ -772,7 +771,16 @@ fn read_tune(doc: &Table, s: &mut Section, road: RoadKind, p: &mut Vec<Problem>)
     }
     let loop_bounds = read_loop_bounds(&mut b, p);
     b.finish(p);
-    let design = design::read_design(&tune_table, s, scales, p);
+    let mut design = design::read_design(&tune_table, s, scales, p);
+    if design.is_design_problem() && design.pareto.is_empty() {
+        // A design problem's ABC starts from the settings measured better on one (see
+        // `DESIGN_ABC`), each only where the file does not set it.
+        abc.colony_size = colony.unwrap_or(DESIGN_ABC.colony_size);
+        abc.cycles = cycles.unwrap_or(DESIGN_ABC.cycles);
+        design.modification_rate = design
+            .modification_rate
+            .or(Some(DESIGN_ABC.modification_rate));
+    }
     if !design.pareto.is_empty() {
         // the front is the multi-objective ABC's, which runs its cycles
         if optimizer != Optimizer::Abc {

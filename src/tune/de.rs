@@ -74,10 +74,11 @@ const JDE_CR0: f64 = 0.9;
 /// Settings of a DE run.
 #[derive(Debug, Clone, PartialEq)]
 pub struct DeSettings {
-    /// Population size `NP`, >= 4 (three partners besides the target); `None`: `5 x
-    /// dimension`, at least 10 (the low end of Storn & Price's 5 to 10 times the dimension:
-    /// measured better than 10 x at `susp tune`'s budgets of about 1000 evaluations, see
-    /// docs/tuning.md).
+    /// Population size `NP`, >= 4 (three partners besides the target); `None`: `2 x
+    /// dimension`, at least 10. Below Storn & Price's 5 to 10 times the dimension, which is
+    /// for runs of many generations: at `susp tune`'s budgets of about 1000 evaluations, 2 x
+    /// measured better than 3 x, 5 x and 10 x on this project's design problems
+    /// (docs/tuning.md).
     pub population: Option<usize>,
     /// Evaluations of the run, >= the population (the initial one is evaluated first).
     pub evaluations: usize,
@@ -101,7 +102,7 @@ impl Default for DeSettings {
 impl DeSettings {
     /// The population size for a problem of dimension `dim`.
     pub fn population_for(&self, dim: usize) -> usize {
-        self.population.unwrap_or((5 * dim).max(10))
+        self.population.unwrap_or((2 * dim).max(10))
     }
 }
 

@@ -168,7 +168,41 @@ pub struct DesignSettings {
     pub archive_size: usize,
 }
 
+/// The ABC's defaults for a design problem (a single-objective tune with `[tune.objective]` or
+/// `[tune.constraints]`), where the configuration does not set them: the paper's ABC (colony
+/// 100, one gain per neighbour) is for its cost on its box; on this project's design problems
+/// a smaller colony whose neighbours change most gains measured better. On three problems
+/// (a_w on the bump at Ts = 1 ms and on the random road, each within the rattle space without
+/// lift-off, and `configs/design-1khz.toml` on its nominal plant; eight log-scaled gains, 1050
+/// evaluations, seeds 1-5) the median normalized cost was 0.149, 0.767 and 2.94 with the
+/// paper's settings, 0.123, 0.784 and 2.93 with `modification_rate = 0.8` alone, and 0.078,
+/// 0.763 and 2.84 with it and `colony = 40`. A limit of 20 instead of the default
+/// `sources x dimension` changed the medians by less than the spread of the seeds (docs/tuning.md).
+/// `cycles = 50` keeps the default budget of evaluations about the paper's (2020 instead of 2050).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DesignAbc {
+    /// `tune.colony`.
+    pub colony_size: usize,
+    /// `tune.cycles`.
+    pub cycles: usize,
+    /// `tune.modification_rate` (Karaboga & Akay 2011's MR).
+    pub modification_rate: f64,
+}
+
+/// See [`DesignAbc`].
+pub const DESIGN_ABC: DesignAbc = DesignAbc {
+    colony_size: 40,
+    cycles: 50,
+    modification_rate: 0.8,
+};
+
 impl DesignSettings {
+    /// Whether `[tune.objective]` or `[tune.constraints]` is given, i.e. the tune is a design
+    /// problem rather than the paper's cost (for [`DESIGN_ABC`]).
+    pub fn is_design_problem(&self) -> bool {
+        !self.objective.is_empty() || !self.constraints.is_empty()
+    }
+
     /// Whether every setting is the default, i.e. `susp tune` minimizes the paper's cost
     /// exactly as before the design settings existed.
     pub fn is_paper(&self) -> bool {

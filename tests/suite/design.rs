@@ -461,6 +461,60 @@ fn the_design_case_file_reads_as_the_tuning_page_describes_it() {
     assert!(c.tune.bounds[5].0 <= 1e-4 && c.tune.bounds[5].1 >= 1e-2);
 }
 
+/// A design problem's ABC defaults (`DESIGN_ABC`) fill only the keys the file leaves out, and
+/// the paper's cost and a front keep the paper's ABC settings.
+#[test]
+fn a_design_problem_starts_from_the_measured_abc_settings() {
+    use susp::tune::optimizer::SearchSettings;
+    use susp::tune::settings::DESIGN_ABC;
+    let read = |text: &str| {
+        let c = config::from_str(text).unwrap();
+        let search = SearchSettings::of(&c.tune);
+        (c.tune.abc.colony_size, c.tune.abc.cycles, search.neighbour)
+    };
+    let paper = (100, 20, Neighbour::OneDimension);
+    let design = (
+        DESIGN_ABC.colony_size,
+        DESIGN_ABC.cycles,
+        Neighbour::ModificationRate(DESIGN_ABC.modification_rate),
+    );
+    assert_eq!(design, (40, 50, Neighbour::ModificationRate(0.8)));
+    assert_eq!(read(""), paper);
+    assert_eq!(read("[tune.weights]\nvalve = 1.0\n"), paper);
+    assert_eq!(
+        read("[tune.objective]\nweighted_rms_accel_m_s2 = 1.0\n"),
+        design
+    );
+    assert_eq!(
+        read("[tune.constraints]\npeak_susp_defl_m = 0.08\n"),
+        design
+    );
+    // each key the file gives is kept
+    assert_eq!(
+        read(
+            "[tune]\ncolony = 60\nmodification_rate = 0.5\n[tune.objective]\nrms_tire_load_ratio = 1.0\n"
+        ),
+        (60, 50, Neighbour::ModificationRate(0.5))
+    );
+    assert_eq!(
+        read("[tune]\ncycles = 7\n[tune.objective]\nrms_tire_load_ratio = 1.0\n"),
+        (40, 7, Neighbour::ModificationRate(0.8))
+    );
+    // the front's multi-objective ABC keeps the paper's
+    assert_eq!(
+        read(
+            "[tune.pareto]\nobjectives = [\"weighted_rms_accel_m_s2\", \"rms_tire_load_ratio\"]\n"
+        ),
+        paper
+    );
+    // DE and CMA-ES without a budget get what the design ABC's bees cost
+    let c = config::from_str(
+        "[tune]\noptimizer = \"de\"\n[tune.objective]\nrms_tire_load_ratio = 1.0\n",
+    )
+    .unwrap();
+    assert_eq!(SearchSettings::of(&c.tune).budget(), Some(20 + 50 * 40));
+}
+
 fn pareto_in(dir: &std::path::Path, threads: &str) -> std::process::Output {
     let file = dir.join("small.toml");
     std::fs::write(&file, SMALL.replace("AGG", "mean")).unwrap();

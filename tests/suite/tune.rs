@@ -198,7 +198,7 @@ fn tune_rejects_bad_settings_with_exit_2() {
         (
             vec!["--optimizer", "de", "--evaluations", "10"],
             None,
-            "evaluations = 10 is too small for differential evolution: it must be >= the population (40)",
+            "evaluations = 10 is too small for differential evolution: it must be >= the population (16)",
         ),
     ] {
         let out = dir.path().join("out");
