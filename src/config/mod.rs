@@ -9,6 +9,7 @@ pub mod force_loop;
 pub mod reader;
 pub mod road;
 mod tuning;
+mod write;
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -59,6 +60,9 @@ pub struct Config {
     pub duration_given: bool,
     /// Bounds that stop a diverging run.
     pub limits: Limits,
+    /// `sim.max_force_ratio`, the force bound of [`Config::limits`] over `Ap Psup` (kept as
+    /// given, so that [`Config::to_toml`] writes it back exactly).
+    pub max_force_ratio: f64,
     /// Rattle-space limit of the suspension deflection [m].
     pub rattle_space_m: f64,
     /// The road case to run.
@@ -568,6 +572,7 @@ pub fn from_table(doc: &Table) -> Result<Config, Vec<Problem>> {
             velocity_m_s: max_vel,
             force_n: max_force_ratio * actuator.force_limit_n(),
         },
+        max_force_ratio,
         rattle_space_m,
         road,
         bump,

@@ -861,3 +861,62 @@ fn the_optimizer_budget_and_population_are_read_and_bad_values_named() {
         }
     }
 }
+
+/// Everything a configuration holds that a run reads, compared field by field.
+fn assert_same_resolved(a: &Config, b: &Config, what: &str) {
+    assert_same_config(a, b, what);
+    assert_eq!(a.actuator_kind, b.actuator_kind, "{what}: actuator kind");
+    assert_eq!(a.duration_given, b.duration_given, "{what}: duration given");
+    assert_eq!(a.timing, b.timing, "{what}: timing");
+    assert_eq!(a.max_force_ratio, b.max_force_ratio, "{what}: force ratio");
+    assert_eq!(a.force_loop, b.force_loop, "{what}: force loop");
+    assert_eq!(
+        a.profile
+            .as_ref()
+            .map(|p| (p.speed_m_s, p.fade_in_s, p.track)),
+        b.profile
+            .as_ref()
+            .map(|p| (p.speed_m_s, p.fade_in_s, p.track)),
+        "{what}: profile"
+    );
+    assert_eq!(
+        a.profile
+            .as_ref()
+            .map(|p| std::fs::canonicalize(&p.file).unwrap()),
+        b.profile
+            .as_ref()
+            .map(|p| std::fs::canonicalize(&p.file).unwrap()),
+        "{what}: profile file"
+    );
+}
+
+/// `Config::to_toml` writes every key back: the text reads to the same configuration, and
+/// writing that again gives the same text, for the built-in default, every file in `configs/`
+/// and documents that set the keys whose absence means something (duration, limit,
+/// evaluations, population, saturation, a model force loop, the ideal actuator, a CRG track).
+#[test]
+fn a_configuration_written_back_reads_to_the_same_configuration() {
+    let mut cases: Vec<(String, Config)> = vec![("built-in".into(), built_in(RoadKind::Bump))];
+    for path in config_files() {
+        let c = config::load(Some(&path), &[]).unwrap();
+        cases.push((path.display().to_string(), c));
+    }
+    for text in [
+        "[sim]\nduration = 1.25\nts = 1e-3\nmax_force_ratio = 0.3\n[actuator]\nsaturate = false\n",
+        "[actuator]\nkind = \"ideal\"\n[controller]\nkind = \"lqr\"\n[gains]\nlqr_rho_tyre = 0.5\n",
+        "[force_loop]\nkind = \"flow\"\nk_f = 321.5\nadapt = true\n[road]\nkind = \"random\"\n[road.random]\nclass = \"B\"\nseed = -3\n",
+        "[tune]\noptimizer = \"de\"\nevaluations = 777\npopulation = 30\nlimit = 12\nseed = -1\nnormalize = \"none\"\nroads = [\"random\", \"bump\"]\n",
+        "[tune.objective]\nweighted_rms_accel_m_s2 = 1.0\n[tune.constraints]\npeak_susp_defl_m = 0.08\n[tune.bounds]\nkp = { lo = 1e-6, hi = 0.1, scale = \"log\" }\nk_f = { lo = 20.0, hi = 900.0, scale = \"log\" }\n",
+        "[tune.pareto]\nobjectives = [\"weighted_rms_accel_m_s2\", \"rms_tire_load_ratio\"]\narchive = 17\n[tune.robust]\ndraws = 3\nspread = 0.15\naggregate = \"worst\"\nseed = 9\n",
+    ] {
+        cases.push((text.into(), config::from_str(text).unwrap()));
+    }
+    for (what, c) in cases {
+        let text = c.to_toml();
+        let again = config::from_str(&text).unwrap_or_else(|e| {
+            panic!("{what}: the written configuration does not read: {e}\n{text}")
+        });
+        assert_same_resolved(&c, &again, &what);
+        assert_eq!(again.to_toml(), text, "{what}: writing is not idempotent");
+    }
+}
