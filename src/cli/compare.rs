@@ -77,6 +77,7 @@ pub struct CompareArgs {
 /// Runs `susp compare`.
 pub fn run(args: &CompareArgs) -> anyhow::Result<()> {
     let started = Instant::now();
+    let started_at = std::time::SystemTime::now();
     let kinds = controllers_of(&args.controllers);
     let loops = force_loops_of(&args.force_loops);
     if !loops.is_empty() && args.common.force_loop.is_some() {
@@ -284,14 +285,31 @@ pub fn run(args: &CompareArgs) -> anyhow::Result<()> {
         }
     }
 
+    let mut provenance =
+        super::provenance(&config, &file_gains, args.gains.as_deref(), started_at)?;
+    if comparison.roads.contains(&RoadKind::Random) {
+        provenance
+            .seeds
+            .push(("road.random.seed".into(), config.random.seed));
+    }
+    if args.uncertainty > 0 {
+        provenance
+            .seeds
+            .push(("uncertainty.seed".into(), args.seed));
+    }
+    provenance.isa = Some((isa.name(), isa.width()));
+    provenance.threads = threads;
+    let records = super::record(out, &mut provenance, &mut written)?;
+
     if args.common.json {
-        let doc = report::compare_json(
+        let mut doc = report::compare_json(
             &comparison,
             &warnings,
             args.gains.as_deref(),
             threads,
             &written,
         );
+        doc["provenance"] = crate::io::manifest::json(&provenance, &records);
         for path in &written {
             note!("wrote {}", path.display());
         }

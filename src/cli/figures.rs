@@ -155,6 +155,7 @@ pub struct Case {
 
 /// Runs `susp figures`.
 pub fn run(args: &FiguresArgs) -> anyhow::Result<()> {
+    let started_at = std::time::SystemTime::now();
     let (config, gains) = load_config(&args.common, Overrides::default(), args.gains.as_deref())?;
     let _out_lock = prepare_out_dir(&args.common.out)?;
     let out = &args.common.out;
@@ -289,6 +290,13 @@ pub fn run(args: &FiguresArgs) -> anyhow::Result<()> {
         cases.push(case.0);
     }
 
+    let mut provenance = super::provenance(&config, &gains, args.gains.as_deref(), started_at)?;
+    provenance
+        .seeds
+        .push(("road.random.seed".into(), config.random.seed));
+    provenance.isa = Some(("scalar", 1));
+    let records = super::record(out, &mut provenance, &mut written)?;
+
     let mut text = report(&cases);
     text.push('\n');
     for path in &written {
@@ -297,6 +305,7 @@ pub fn run(args: &FiguresArgs) -> anyhow::Result<()> {
     if args.common.json {
         let doc = serde_json::json!({
             "written": written.iter().map(|p| p.display().to_string()).collect::<Vec<_>>(),
+            "provenance": crate::io::manifest::json(&provenance, &records),
         });
         emit(&(serde_json::to_string_pretty(&doc)? + "\n"))?;
     } else {

@@ -100,6 +100,7 @@ pub struct LimitArgs {
 /// Runs `susp limit`.
 pub fn run(args: &LimitArgs) -> anyhow::Result<()> {
     let started = Instant::now();
+    let started_at = std::time::SystemTime::now();
     let (config, fstsmc_gains, tuned_loop) = load(args)?;
     let problem = H2Problem::new(&config.vehicle, &config.random).map_err(|e| match e {
         AnalysisError::UnsupportedWaviness { .. } => InputError(format!(
@@ -132,8 +133,18 @@ pub fn run(args: &LimitArgs) -> anyhow::Result<()> {
         atomic::write_bytes(&png_path, &png)
             .map_err(|e| RunFailed(format!("cannot write `{}`: {e}", png_path.display())))?,
     );
+    let mut provenance =
+        super::provenance(&config, &fstsmc_gains, args.gains.as_deref(), started_at)?;
+    // the controllers' points are simulated on the random road, one run at a time
+    provenance
+        .seeds
+        .push(("road.random.seed".into(), config.random.seed));
+    provenance.isa = Some(("scalar", 1));
+    let records = super::record(out, &mut provenance, &mut written)?;
     let text = if args.common.json {
-        serde_json::to_string_pretty(&report::limit_json(&study, &written))? + "\n"
+        let mut doc = report::limit_json(&study, &written);
+        doc["provenance"] = crate::io::manifest::json(&provenance, &records);
+        serde_json::to_string_pretty(&doc)? + "\n"
     } else {
         let mut text = report::limit_text(&study);
         for p in &written {

@@ -7,6 +7,7 @@ pub mod lanes;
 pub mod limit;
 pub mod output;
 pub mod overrides;
+pub mod rerun;
 pub mod response;
 pub mod signals;
 pub mod simulate;
@@ -15,9 +16,10 @@ pub mod warnings;
 
 pub use overrides::{Overrides, SeedKey};
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
+use anyhow::Context;
 use clap::{Args, Parser, Subcommand};
 
 use output::note;
@@ -48,6 +50,8 @@ enum Command {
     Figures(figures::FiguresArgs),
     /// Frequency response of each controller by a stepped-sine dwell; write a CSV and a Bode figure.
     Response(response::ResponseArgs),
+    /// Run the command recorded in DIR/manifest.toml again into --out; say file by file whether the bits match.
+    Rerun(rerun::RerunArgs),
 }
 
 /// Options every subcommand shares.
@@ -110,6 +114,7 @@ pub fn main() -> ExitCode {
         Command::Limit(args) => limit::run(&args),
         Command::Figures(args) => figures::run(&args),
         Command::Response(args) => response::run(&args),
+        Command::Rerun(args) => rerun::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -261,4 +266,43 @@ pub fn prepare_out_dir(dir: &std::path::Path) -> anyhow::Result<crate::files::lo
         );
     }
     Ok(lock)
+}
+
+/// The record of a run that started at `started`: its configuration, the gains its controllers
+/// ran with and the text of the `--gains` file, if one was given (read again here: the file was
+/// read moments ago, so an error now is a failed run).
+pub fn provenance(
+    config: &crate::config::Config,
+    gains: &crate::control::Gains,
+    gains_file: Option<&Path>,
+    started: std::time::SystemTime,
+) -> anyhow::Result<crate::io::manifest::Provenance> {
+    let mut p = crate::io::manifest::Provenance::new(config, gains, started);
+    if let Some(path) = gains_file {
+        p.gains_file = Some(
+            crate::files::read::read_text_capped(path)
+                .map_err(|e| RunFailed(format!("cannot read `{}` again: {e}", path.display())))?,
+        );
+    }
+    Ok(p)
+}
+
+/// Writes `out/manifest.toml` for the files of `written` (the record of where they came from,
+/// see [`crate::io::manifest`]) and adds it to `written`; returns the files' records for the
+/// JSON output's `"provenance"`. The wall time is taken now.
+pub fn record(
+    out: &Path,
+    provenance: &mut crate::io::manifest::Provenance,
+    written: &mut Vec<PathBuf>,
+) -> anyhow::Result<Vec<crate::io::manifest::FileRecord>> {
+    provenance.wall = provenance.started.elapsed().unwrap_or_default();
+    let (path, records) =
+        crate::io::manifest::write(out, provenance, written).with_context(|| {
+            format!(
+                "cannot write `{}`",
+                out.join(crate::io::manifest::FILE_NAME).display()
+            )
+        })?;
+    written.push(path);
+    Ok(records)
 }

@@ -340,6 +340,7 @@ fn controllers_of(names: &[String]) -> Vec<ControllerKind> {
 /// Runs `susp response`.
 pub fn run(args: &ResponseArgs) -> anyhow::Result<()> {
     let started = Instant::now();
+    let started_at = std::time::SystemTime::now();
     let kinds = controllers_of(&args.controllers);
     let (config, file_gains, tuned_loop) =
         load_config_with_tuned_loop(&args.common, Overrides::default(), args.gains.as_deref())?;
@@ -415,6 +416,13 @@ pub fn run(args: &ResponseArgs) -> anyhow::Result<()> {
         let bytes = figure_bytes(&rows, &kinds, format).map_err(|e| RunFailed(e.to_string()))?;
         written.push(write_file(&path, &bytes)?);
     }
+
+    let mut provenance =
+        super::provenance(&config, &file_gains, args.gains.as_deref(), started_at)?;
+    // sines: no seed; each dwell one run at a time
+    provenance.isa = Some(("scalar", 1));
+    provenance.threads = threads;
+    super::record(out, &mut provenance, &mut written)?;
 
     let mut text = format!(
         "stepped-sine response: {} frequencies {}..{} Hz, amplitude {} m, dt = {} s, cap {} s \

@@ -14,6 +14,7 @@ use crate::control::{ControllerKind, Gains};
 use crate::io::csv_out::CsvSeries;
 use crate::io::figure::Format;
 use crate::io::figure::runs::{ForcePanels, RunTrace, runs_figure};
+use crate::io::manifest;
 use crate::io::report::metrics_table;
 use crate::io::report::simulate::{SimulateSettings, simulate_json};
 use crate::metrics::{self, Metrics};
@@ -61,6 +62,7 @@ pub struct RunOutput {
 
 /// Runs `susp simulate`.
 pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
+    let started = std::time::SystemTime::now();
     let overrides = Overrides {
         road: args.road.clone(),
         controller: args.controller.clone(),
@@ -118,6 +120,15 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
     let stacked =
         runs_figure(&traces, ForcePanels::PerController).map_err(|e| RunFailed(e.to_string()))?;
     written.push(super::figures::save(&figure, &stacked, Format::Png)?);
+    let mut provenance = super::provenance(&config, &gains, args.gains.as_deref(), started)?;
+    if road_kind == RoadKind::Random {
+        provenance
+            .seeds
+            .push(("road.random.seed".into(), config.random.seed));
+    }
+    // one run at a time, on the scalar loop
+    provenance.isa = Some(("scalar", 1));
+    let records = super::record(&args.common.out, &mut provenance, &mut written)?;
 
     if args.common.json {
         let settings = SimulateSettings {
@@ -129,7 +140,8 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
         };
         let table: Vec<(ControllerKind, &Metrics)> =
             runs.iter().map(|r| (r.kind, &r.metrics)).collect();
-        let doc = simulate_json(&settings, &table, &warnings(&runs), &written);
+        let mut doc = simulate_json(&settings, &table, &warnings(&runs), &written);
+        doc["provenance"] = manifest::json(&provenance, &records);
         let text = serde_json::to_string_pretty(&doc)? + "\n";
         for path in &written {
             note!("wrote {}", path.display());

@@ -87,6 +87,7 @@ pub struct TuneArgs {
 
 /// Runs `susp tune`.
 pub fn run(args: &TuneArgs) -> anyhow::Result<()> {
+    let started_at = std::time::SystemTime::now();
     let overrides = Overrides {
         seed: args.seed,
         seed_key: SeedKey::Tune,
@@ -253,6 +254,8 @@ pub fn run(args: &TuneArgs) -> anyhow::Result<()> {
         tuned.tuned_metrics,
     );
     let feasible = result.is_feasible();
+    let mut provenance = provenance(args, &config, &base_gains, isa, threads, started_at)?;
+    let records = super::record(out, &mut provenance, &mut written)?;
 
     if args.common.json {
         let doc = serde_json::json!({
@@ -280,6 +283,7 @@ pub fn run(args: &TuneArgs) -> anyhow::Result<()> {
                 "tuned": tuned_metrics,
             },
             "files": written.iter().map(|p| p.display().to_string()).collect::<Vec<_>>(),
+            "provenance": crate::io::manifest::json(&provenance, &records),
         });
         for path in &written {
             note!("wrote {}", path.display());
@@ -395,6 +399,31 @@ fn load_tune_config(args: &TuneArgs, mut overrides: Overrides) -> anyhow::Result
         None => config.gains,
     };
     Ok((config, gains))
+}
+
+/// The record of a tune: its configuration and starting gains, and its seeds (the search's,
+/// the random road's and the robust draws' where they are used).
+pub(crate) fn provenance(
+    args: &TuneArgs,
+    config: &Config,
+    base_gains: &Gains,
+    isa: Isa,
+    threads: usize,
+    started_at: std::time::SystemTime,
+) -> anyhow::Result<crate::io::manifest::Provenance> {
+    let mut p = super::provenance(config, base_gains, args.gains.as_deref(), started_at)?;
+    p.seeds.push(("tune.seed".into(), config.tune.abc.seed));
+    if config.tune.roads.contains(&RoadKind::Random) {
+        p.seeds
+            .push(("road.random.seed".into(), config.random.seed));
+    }
+    if config.tune.design.robust.draws > 0 {
+        p.seeds
+            .push(("tune.robust.seed".into(), config.tune.design.robust.seed));
+    }
+    p.isa = Some((isa.name(), isa.width()));
+    p.threads = threads;
+    Ok(p)
 }
 
 fn finite_or_null(v: f64) -> serde_json::Value {

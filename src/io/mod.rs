@@ -3,4 +3,5 @@
 
 pub mod csv_out;
 pub mod figure;
+pub mod manifest;
 pub mod report;

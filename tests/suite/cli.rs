@@ -117,7 +117,10 @@ fn simulate_bump_passive_writes_its_csv_and_figure() {
     let dir = tempfile::tempdir().unwrap();
     simulate_ok(dir.path(), &["--road", "bump", "--controller", "passive"]);
     let out = dir.path().join("out");
-    assert_eq!(files_in(&out), ["bump-passive.csv", "bump.png"]);
+    assert_eq!(
+        files_in(&out),
+        ["bump-passive.csv", "bump.png", "manifest.toml"]
+    );
 
     let (header, rows) = read_csv(&out.join("bump-passive.csv"));
     assert_eq!(header, HEADER);
@@ -155,7 +158,10 @@ fn simulate_two_bumps_and_random_write_their_files() {
     ];
     simulate_ok(dir.path(), &args);
     let out = dir.path().join("out");
-    assert_eq!(files_in(&out), ["two-bumps-passive.csv", "two-bumps.png"]);
+    assert_eq!(
+        files_in(&out),
+        ["manifest.toml", "two-bumps-passive.csv", "two-bumps.png"]
+    );
     let (header, rows) = read_csv(&out.join("two-bumps-passive.csv"));
     assert_eq!(header, HEADER);
     assert_eq!(rows.len(), 10_001);
@@ -166,7 +172,10 @@ fn simulate_two_bumps_and_random_write_their_files() {
     let args = ["--road", "random", "--seed", "7", "--controller", "passive"];
     simulate_ok(dir.path(), &[&args[..], &["--duration", "1"]].concat());
     let out = dir.path().join("out");
-    assert_eq!(files_in(&out), ["random-passive.csv", "random.png"]);
+    assert_eq!(
+        files_in(&out),
+        ["manifest.toml", "random-passive.csv", "random.png"]
+    );
     let (header, rows) = read_csv(&out.join("random-passive.csv"));
     assert_eq!(header, HEADER);
     assert_eq!(rows.len(), 10_001);
@@ -186,7 +195,12 @@ fn simulate_fstsmc_writes_both_runs() {
     let out = dir.path().join("out");
     assert_eq!(
         files_in(&out),
-        ["bump-fstsmc.csv", "bump-passive.csv", "bump.png"]
+        [
+            "bump-fstsmc.csv",
+            "bump-passive.csv",
+            "bump.png",
+            "manifest.toml"
+        ]
     );
     let (header, active) = read_csv(&out.join("bump-fstsmc.csv"));
     assert_eq!(header, HEADER);
@@ -233,7 +247,8 @@ fn simulate_json_prints_one_document_with_both_runs() {
         );
     }
     assert!(doc["improvement_over_passive_percent"].is_object(), "{doc}");
-    assert_eq!(doc["files"].as_array().map(Vec::len), Some(3), "{doc}");
+    // the two runs, the figure and the manifest
+    assert_eq!(doc["files"].as_array().map(Vec::len), Some(4), "{doc}");
 }
 
 #[test]
@@ -450,7 +465,7 @@ fn a_stdout_closed_before_the_write_is_not_a_failure() {
         // The files were still written.
         assert_eq!(
             files_in(&dir.path().join("out")),
-            ["bump-passive.csv", "bump.png"]
+            ["bump-passive.csv", "bump.png", "manifest.toml"]
         );
     }
 }

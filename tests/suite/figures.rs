@@ -42,6 +42,7 @@ fn figures_writes_every_file_in_both_formats() {
         .iter()
         .flat_map(|n| [format!("{n}.png"), format!("{n}.svg")])
         .collect();
+    expected.push("manifest.toml".into());
     expected.sort();
     assert_eq!(listed, expected);
     for name in &names {

@@ -13,6 +13,7 @@ mod limit;
 mod optimizers;
 mod plant;
 mod profiles;
+mod provenance;
 mod readme;
 mod reliability;
 mod response;
