@@ -12,7 +12,7 @@ use std::sync::atomic::AtomicBool;
 
 use toml::Table;
 
-use susp::batch::Isa;
+pub use susp::batch::Isa;
 use susp::comparison::Entrant;
 pub use susp::config::Config;
 /// One keyword argument written into the document before it is read, as the CLI writes its
@@ -569,6 +569,8 @@ pub struct TuneOutcome {
     pub paper_metrics: Option<Vec<(&'static str, f64)>>,
     /// See [`Self::metrics_road`].
     pub tuned_metrics: Vec<(&'static str, f64)>,
+    /// The call's record, JSON text ([`provenance`]).
+    pub provenance: String,
 }
 
 /// Tunes the eight FSTSMC gains as `susp tune` does (the same library call, `Tuning`): the
@@ -598,6 +600,7 @@ pub fn tune(
         tune_bytes(colony, settings.abc.cycles, plants),
     )
     .map_err(Failure::Memory)?;
+    let started = std::time::SystemTime::now();
     let isa = Isa::detect();
     let lanes = (isa != Isa::Scalar).then_some(isa);
     let tuning = config
@@ -668,6 +671,15 @@ pub fn tune(
             passive_metrics: entries(&t.passive_metrics),
             paper_metrics: t.paper_metrics.as_ref().map(entries),
             tuned_metrics: entries(&t.tuned_metrics),
+            provenance: provenance(
+                "tune",
+                config,
+                base_gains,
+                tune_seeds(config),
+                isa,
+                threads,
+                started,
+            ),
         })
     })?
 }
@@ -762,28 +774,41 @@ fn scenarios(config: &Config, roads: &[RoadKind]) -> Result<Vec<RoadScenarios>, 
 }
 
 /// Every controller on every road (road-major, passive first), in parallel: the runs of
-/// `susp compare`. A run that diverges is a row with its divergence, not an error.
+/// `susp compare`. A run that diverges is a row with its divergence, not an error. Returns the
+/// rows and the call's record ([`provenance`]).
 pub fn compare(
     setup: &Setup,
     roads: &[String],
     controllers: &[String],
     threads: usize,
-) -> Result<Vec<CompareRow>, Failure> {
+) -> Result<(Vec<CompareRow>, String), Failure> {
+    let started = std::time::SystemTime::now();
     let (config, fstsmc_gains) = (&setup.config, &setup.gains);
     let (road_kinds, kinds) = roads_and_controllers(roads, controllers, true)?;
     let scenarios = scenarios(config, &road_kinds)?;
     let gains_of = |kind| gains_of(config, fstsmc_gains, kind);
     let entrants: Vec<Entrant> = kinds.iter().map(|&k| Entrant::plain(k)).collect();
-    let cells = on_pool(threads, || {
-        susp::comparison::compare_runs_with(
+    let options = susp::robust::RunOptions::default();
+    let (cells, threads) = on_pool(threads, || {
+        let cells = susp::comparison::compare_runs_with(
             &|e| setup.design_of(e),
             &scenarios,
             &entrants,
             &gains_of,
-            &Default::default(),
-        )
+            &options,
+        );
+        (cells, rayon::current_num_threads())
     })?;
-    Ok(cells
+    let record = provenance(
+        "compare",
+        config,
+        fstsmc_gains,
+        road_seeds(config, &road_kinds),
+        options.isa,
+        threads,
+        started,
+    );
+    let rows = cells
         .into_iter()
         .map(|c| CompareRow {
             road: c.road.name(),
@@ -793,7 +818,8 @@ pub fn compare(
                 .map(|m| entries(&m))
                 .map_err(|d| DivergenceInfo::from(&d)),
         })
-        .collect())
+        .collect();
+    Ok((rows, record))
 }
 
 /// The runs of one road and controller over a range of draws.
@@ -935,6 +961,54 @@ pub fn robust_summary(finite: &[bool], metrics: &[f64]) -> (f64, Vec<[f64; 3]>) 
     (finite_fraction, quantiles)
 }
 
+// ---------------------------------------------------------------------------------------------
+// Provenance
+
+/// Where a Python call's numbers came from, as JSON text: the block `manifest.toml` and the
+/// CLI's `"provenance"` hold (build, the resolved configuration, gains, seeds, lanes, threads,
+/// start and wall time), without files; `run.function` names the call (`susp.simulate`, ...)
+/// and `run.command` is the Python process's command line.
+pub fn provenance(
+    function: &str,
+    config: &Config,
+    gains: &Gains,
+    seeds: Vec<(String, u64)>,
+    isa: Isa,
+    threads: usize,
+    started: std::time::SystemTime,
+) -> String {
+    let mut p = susp::io::manifest::Provenance::new(config, gains, started);
+    p.seeds = seeds;
+    p.isa = Some((isa.name(), isa.width()));
+    p.threads = threads;
+    p.wall = started.elapsed().unwrap_or_default();
+    let mut doc = susp::io::manifest::json(&p, &[]);
+    if let Some(files) = doc.as_object_mut() {
+        files.remove("files");
+    }
+    doc["run"]["function"] = format!("susp.{function}").into();
+    doc.to_string()
+}
+
+/// The seeds a run of `config` on `roads` draws from: the random road's when it runs.
+pub fn road_seeds(config: &Config, roads: &[RoadKind]) -> Vec<(String, u64)> {
+    if roads.contains(&RoadKind::Random) {
+        vec![("road.random.seed".into(), config.random.seed)]
+    } else {
+        Vec::new()
+    }
+}
+
+/// The seeds of a tune: the search's, the random road's and the robust draws' where used.
+pub fn tune_seeds(config: &Config) -> Vec<(String, u64)> {
+    let mut seeds = vec![("tune.seed".to_string(), config.tune.abc.seed)];
+    seeds.extend(road_seeds(config, &config.tune.roads));
+    if config.tune.design.robust.draws > 0 {
+        seeds.push(("tune.robust.seed".into(), config.tune.design.robust.seed));
+    }
+    seeds
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -1050,7 +1124,7 @@ mod tests {
         };
         assert_ne!(everywhere.config.force_loop, untuned.config.force_loop);
         let names = ["fstsmc".to_string(), "lqr".to_string()];
-        let rows = |s: &Setup| compare(s, &["bump".to_string()], &names, 1).unwrap();
+        let rows = |s: &Setup| compare(s, &["bump".to_string()], &names, 1).unwrap().0;
         let (t, u, e) = (rows(&tuned), rows(&untuned), rows(&everywhere));
         let metrics = |rows: &[CompareRow], name: &str| {
             rows.iter()

@@ -243,8 +243,10 @@ fn simulate<'py>(
     every: usize,
 ) -> PyResult<Bound<'py, PyDict>> {
     let s = read_setup(config, config_path, &overrides, gains).map_err(|e| config_error(py, e))?;
+    let started = std::time::SystemTime::now();
+    let config = s.config_for(s.config.controller);
     let outcome = py
-        .detach(|| core::simulate(&s.config_for(s.config.controller), &s.gains, every))
+        .detach(|| core::simulate(&config, &s.gains, every))
         .map_err(|e| failure(py, e))?;
     let out = PyDict::new(py);
     let settings = PyDict::new(py);
@@ -262,6 +264,21 @@ fn simulate<'py>(
         columns.set_item(*name, PyArray1::from_vec(py, values))?;
     }
     out.set_item("columns", columns)?;
+    let seeds = st
+        .road_seed
+        .map(|seed| vec![("road.random.seed".to_string(), seed)])
+        .unwrap_or_default();
+    // one run, on the scalar loop
+    let record = core::provenance(
+        "simulate",
+        &config,
+        &s.gains,
+        seeds,
+        core::Isa::Scalar,
+        1,
+        started,
+    );
+    out.set_item("provenance", record)?;
     match &outcome.metrics {
         Ok(m) => {
             out.set_item("metrics", metrics_dict(py, m)?)?;
@@ -425,12 +442,13 @@ fn tune<'py>(
     metrics.set_item("tuned", metrics_dict(py, &t.tuned_metrics)?)?;
     summary.set_item("metrics", metrics)?;
     out.set_item("summary", summary)?;
+    out.set_item("provenance", &t.provenance)?;
     out.set_item("interrupt", signal.map(|e| e.into_value(py)))?;
     Ok(out)
 }
 
-/// Every controller on every road (passive first); a list of {"road", "controller",
-/// "metrics" (None if diverged), "divergence"}.
+/// Every controller on every road (passive first); {"rows": a list of {"road", "controller",
+/// "metrics" (None if diverged), "divergence"}, "provenance": the call's record as JSON}.
 #[pyfunction]
 #[pyo3(signature = (config, config_path, overrides, gains, roads, controllers, threads))]
 #[allow(clippy::too_many_arguments)]
@@ -443,9 +461,9 @@ fn compare<'py>(
     roads: Vec<String>,
     controllers: Vec<String>,
     threads: usize,
-) -> PyResult<Bound<'py, PyList>> {
+) -> PyResult<Bound<'py, PyDict>> {
     let s = read_setup(config, config_path, &overrides, gains).map_err(|e| config_error(py, e))?;
-    let rows = py
+    let (rows, record) = py
         .detach(|| core::compare(&s, &roads, &controllers, threads))
         .map_err(|f| failure(py, f))?;
     let out = PyList::empty(py);
@@ -465,7 +483,10 @@ fn compare<'py>(
         }
         out.append(d)?;
     }
-    Ok(out)
+    let result = PyDict::new(py);
+    result.set_item("rows", out)?;
+    result.set_item("provenance", record)?;
+    Ok(result)
 }
 
 /// Draws `start..stop` of a robustness sweep; returns {"factors": (n, 7) array, "cells": [

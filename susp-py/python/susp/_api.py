@@ -4,6 +4,7 @@ in Rust), and gives the same bits as the CLI for the same inputs."""
 
 from __future__ import annotations
 
+import json
 import os
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
@@ -168,6 +169,11 @@ class Run:
             partial run of a :class:`DivergenceError`.
         settings: road, controller, ``dt_s``, ``ts_s``, ``duration_s``, ``road_seed`` (the
             random road's, else ``None``) and the gains used.
+        provenance: where the numbers came from, as the CLI's ``manifest.toml`` (without
+            files): ``susp`` version and commit, ``run`` (``function``, the Python command
+            line, start and wall time, threads, instruction set and lanes, ``seeds``), the
+            ``gains`` and the resolved ``config`` in full (every key, as TOML tables; see
+            docs/provenance.md). ``None`` for a run built by hand.
     """
 
     t: np.ndarray
@@ -189,6 +195,7 @@ class Run:
         columns: Mapping[str, np.ndarray],
         metrics: dict[str, float] | None,
         settings: dict[str, Any],
+        provenance: dict[str, Any] | None = None,
     ):
         if set(columns) != set(COLUMNS):
             raise ValueError(f"a run needs the columns {COLUMNS}, got {tuple(columns)}")
@@ -196,6 +203,7 @@ class Run:
             setattr(self, name, columns[name])
         self.metrics = metrics
         self.settings = settings
+        self.provenance = provenance
 
     @property
     def road(self) -> str:
@@ -261,7 +269,7 @@ def simulate(
     out = _native.simulate(
         text, path, _overrides("simulate", _SIMULATE_KEYS, given), _gains_source(gains), every
     )
-    run = Run(out["columns"], out["metrics"], out["settings"])
+    run = Run(out["columns"], out["metrics"], out["settings"], json.loads(out["provenance"]))
     divergence = out["divergence"]
     if divergence is not None:
         message = f"{run.controller} on the {run.road} road: {divergence['message']}"
@@ -295,6 +303,8 @@ class TuneResult:
             (``k_f``; ``k_f``, ``k_v``, ``k_c``): the ``[force_loop]`` table of the CLI's
             gains.toml, to run them with ``config={"force_loop": result.force_loop}``.
             ``None`` through the paper's PID.
+        provenance: where the numbers came from, as for :class:`Run` (the seeds include
+            ``tune.seed``).
     """
 
     gains: dict[str, float]
@@ -303,6 +313,7 @@ class TuneResult:
     #: The address of the Dask worker that ran it (``susp.dask.tune_many``), else ``None``.
     worker: str | None = None
     force_loop: dict[str, Any] | None = None
+    provenance: dict[str, Any] | None = None
 
 
 def tune(
@@ -364,7 +375,11 @@ def _tune_args(
 def _tune_native(**args: Any) -> tuple[TuneResult, BaseException | None]:
     out = _native.tune(**args)
     result = TuneResult(
-        out["gains"], out["history"], out["summary"], force_loop=out["force_loop"]
+        out["gains"],
+        out["history"],
+        out["summary"],
+        force_loop=out["force_loop"],
+        provenance=json.loads(out["provenance"]),
     )
     return result, out["interrupt"]
 
@@ -398,10 +413,12 @@ def compare(
 
     Returns:
         One row per road and controller: ``road``, ``controller``, every metric (NaN for a run
-        that diverged) and ``diverged`` (the divergence's message, or ``None``).
+        that diverged) and ``diverged`` (the divergence's message, or ``None``). Where the
+        numbers came from (as :attr:`Run.provenance`) is ``.provenance`` of the list, and
+        ``.attrs["provenance"]`` of the DataFrame (pandas' place for a frame's metadata).
     """
     text, path = _config_source(config)
-    rows = _native.compare(
+    out = _native.compare(
         text,
         path,
         _overrides("compare", _SWEEP_KEYS, overrides),
@@ -410,8 +427,10 @@ def compare(
         _names("controllers", controllers, CONTROLLERS),
         _threads(threads),
     )
-    table = []
-    for row in rows:
+    provenance = json.loads(out["provenance"])
+    table = Rows()
+    table.provenance = provenance
+    for row in out["rows"]:
         metrics = row["metrics"] or dict.fromkeys(METRICS, float("nan"))
         divergence = row["divergence"]
         table.append(
@@ -430,7 +449,15 @@ def compare(
         if as_frame:
             raise
         return table
-    return pd.DataFrame(table)
+    frame = pd.DataFrame(table)
+    frame.attrs["provenance"] = provenance
+    return frame
+
+
+class Rows(list):
+    """The rows of :func:`compare` as a list of dicts, with ``.provenance``."""
+
+    provenance: dict[str, Any] | None = None
 
 
 # ---------------------------------------------------------------------------------------------

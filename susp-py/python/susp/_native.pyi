@@ -33,7 +33,7 @@ def simulate(
     every: int,
 ) -> dict[str, Any]:
     """{"settings": dict, "columns": {name: float64 array}, "metrics": dict | None,
-    "divergence": dict | None}"""
+    "divergence": dict | None, "provenance": JSON text}"""
 
 def tune(
     config: str | dict[str, Any] | None,
@@ -42,7 +42,8 @@ def tune(
     gains: str | dict[str, Any] | None,
     threads: int,
 ) -> dict[str, Any]:
-    """{"gains": dict, "history": {name: array}, "summary": dict, "interrupt": exception | None}"""
+    """{"gains": dict, "history": {name: array}, "summary": dict, "provenance": JSON text,
+    "interrupt": exception | None}"""
 
 def compare(
     config: str | dict[str, Any] | None,
@@ -52,8 +53,9 @@ def compare(
     roads: list[str],
     controllers: list[str],
     threads: int,
-) -> list[dict[str, Any]]:
-    """[{"road", "controller", "metrics": dict | None, "divergence": dict | None}]"""
+) -> dict[str, Any]:
+    """{"rows": [{"road", "controller", "metrics": dict | None, "divergence": dict | None}],
+    "provenance": JSON text}"""
 
 def robust_chunk(
     config: str | dict[str, Any] | None,
