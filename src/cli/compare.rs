@@ -32,6 +32,9 @@ use crate::robust::{self, RoadScenarios, RunOptions};
 /// Arguments of `susp compare`.
 #[derive(Debug, Args)]
 pub struct CompareArgs {
+    /// Figure files: png (default; 1050 px wide, 300 dpi), svg (3.5 in wide, vector) or both.
+    #[arg(long, value_enum, default_value_t = super::figures::FormatArg::Png)]
+    pub format: super::figures::FormatArg,
     /// Controllers, comma separated (default passive,pid,smc,stsmc,fstsmc,lqr). Passive, the
     /// baseline, is always run.
     #[arg(long, value_delimiter = ',', value_name = "LIST",
@@ -130,6 +133,7 @@ pub fn run(args: &CompareArgs) -> anyhow::Result<()> {
         .collect::<Result<_, InputError>>()?;
     let isa = args.lanes.isa()?;
     let out = &args.common.out;
+    let formats = args.format.formats();
     let _out_lock = prepare_out_dir(out)?;
 
     let pool = rayon::ThreadPoolBuilder::new()
@@ -271,16 +275,24 @@ pub fn run(args: &CompareArgs) -> anyhow::Result<()> {
             .collect();
         let suffix = force_loop.map_or(String::new(), |l| format!("-{}", l.name()));
         for &road in &comparison.roads {
-            written.push(road_figure(out, road, &comparison.cells, &shown, &suffix)?);
+            written.extend(road_figure(
+                out,
+                road,
+                &comparison.cells,
+                &shown,
+                &suffix,
+                formats,
+            )?);
         }
-        written.push(bars_figure(out, &comparison, &shown, &suffix)?);
+        written.extend(bars_figure(out, &comparison, &shown, &suffix, formats)?);
         if let Some(sweep) = &comparison.sweep {
-            written.push(robust_figure(
+            written.extend(robust_figure(
                 out,
                 &comparison.roads,
                 sweep,
                 &shown,
                 &suffix,
+                formats,
             )?);
         }
     }
@@ -391,7 +403,8 @@ fn road_figure(
     cells: &[Cell],
     entrants: &[Entrant],
     suffix: &str,
-) -> anyhow::Result<PathBuf> {
+    formats: &[Format],
+) -> anyhow::Result<Vec<PathBuf>> {
     let shown: Vec<&Cell> = cells
         .iter()
         .filter(|c| c.road == road && entrants.contains(&c.entrant))
@@ -415,7 +428,7 @@ fn road_figure(
     let path = out.join(format!("compare-{road}{suffix}.png"));
     // the force of four controllers in one panel is unreadable: simulate draws it per controller
     let figure = runs_figure(&runs, ForcePanels::Omitted).map_err(|e| RunFailed(e.to_string()))?;
-    super::figures::save(&path, &figure, Format::Png)
+    super::figures::save_as(&path, &figure, formats)
 }
 
 /// `compare-robust<suffix>.png`: per entrant the median and 5-95 % interval of each main
@@ -427,7 +440,8 @@ fn robust_figure(
     sweep: &comparison::Sweep,
     entrants: &[Entrant],
     suffix: &str,
-) -> anyhow::Result<PathBuf> {
+    formats: &[Format],
+) -> anyhow::Result<Vec<PathBuf>> {
     let unit_of = |key: &str| match crate::metrics::info(key).map(|i| i.unit) {
         Some("m") => Unit::Millimetre,
         Some("m/s^2") => Unit::MetrePerSecond2,
@@ -470,10 +484,10 @@ fn robust_figure(
         })
         .collect();
     let figure = Robustness { metrics, rows };
-    super::figures::save(
+    super::figures::save_as(
         &out.join(format!("compare-robust{suffix}.png")),
         &figure,
-        Format::Png,
+        formats,
     )
 }
 
@@ -483,7 +497,8 @@ fn bars_figure(
     comparison: &Comparison,
     entrants: &[Entrant],
     suffix: &str,
-) -> anyhow::Result<PathBuf> {
+    formats: &[Format],
+) -> anyhow::Result<Vec<PathBuf>> {
     let roads = &comparison.roads;
     let active: Vec<Entrant> = entrants
         .iter()
@@ -520,10 +535,10 @@ fn bars_figure(
         panels,
         x_title: crate::io::figure::bars::PERCENT_OF_PASSIVE.into(),
     };
-    super::figures::save(
+    super::figures::save_as(
         &out.join(format!("compare-bars{suffix}.png")),
         &figure,
-        Format::Png,
+        formats,
     )
 }
 

@@ -40,7 +40,8 @@ pub enum FormatArg {
 }
 
 impl FormatArg {
-    fn formats(self) -> &'static [Format] {
+    /// The formats to write, in order.
+    pub fn formats(self) -> &'static [Format] {
         match self {
             FormatArg::Png => &[Format::Png],
             FormatArg::Svg => &[Format::Svg],
@@ -61,6 +62,19 @@ pub struct FiguresArgs {
     pub gains: Option<PathBuf>,
     #[command(flatten)]
     pub common: CommonArgs,
+}
+
+/// Renders `figure` in each of `formats` and writes it atomically to `path` with the format's
+/// extension in place of its own; returns the paths written.
+pub fn save_as<F: Figure>(
+    path: &Path,
+    figure: &F,
+    formats: &[Format],
+) -> anyhow::Result<Vec<PathBuf>> {
+    formats
+        .iter()
+        .map(|&format| save(&path.with_extension(format.extension()), figure, format))
+        .collect()
 }
 
 /// Renders `figure` in `format` and writes it atomically to `path`.

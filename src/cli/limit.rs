@@ -1,7 +1,7 @@
 //! `susp limit`: the H2 limit of the configured vehicle on its random road (w = 2): passive's
 //! stationary RMS values, the LQR front over a grid of weights, the least RMS body acceleration
 //! any controller can reach under RMS bounds on the tyre load and the deflection
-//! ([`crate::analysis::limit`]), `limit.csv` and `limit.png`; with `--controllers`, measured runs
+//! ([`crate::analysis::limit`]), `limit.csv` and `limit.png` (or `.svg`, `--format`); with `--controllers`, measured runs
 //! placed against the limit; with `--limit-plant hydraulic`, the limit of the hydraulic plant
 //! linearized at rest under a bound on the RMS valve command ([`crate::analysis::hydraulic`]),
 //! beside the ideal actuator's.
@@ -62,6 +62,9 @@ pub enum LimitPlant {
 /// Arguments of `susp limit`.
 #[derive(Debug, Args)]
 pub struct LimitArgs {
+    /// Figure files: png (default; 1050 px wide, 300 dpi), svg (3.5 in wide, vector) or both.
+    #[arg(long, value_enum, default_value_t = super::figures::FormatArg::Png)]
+    pub format: super::figures::FormatArg,
     /// Bound on the RMS dynamic tyre load ratio Kt (xu - xr) / ((Ms + Mu) g) [-] (default:
     /// passive's).
     #[arg(long, value_name = "RATIO", allow_negative_numbers = true)]
@@ -127,12 +130,14 @@ pub fn run(args: &LimitArgs) -> anyhow::Result<()> {
         atomic::write_bytes(&csv_path, report::limit_csv(&study).as_bytes())
             .map_err(|e| RunFailed(format!("cannot write `{}`: {e}", csv_path.display())))?,
     );
-    let png_path = out.join("limit.png");
-    let png = limit_png(&study).map_err(|e| RunFailed(e.to_string()))?;
-    written.push(
-        atomic::write_bytes(&png_path, &png)
-            .map_err(|e| RunFailed(format!("cannot write `{}`: {e}", png_path.display())))?,
-    );
+    for &format in args.format.formats() {
+        let path = out.join(format!("limit.{}", format.extension()));
+        let bytes = limit_figure(&study, format).map_err(|e| RunFailed(e.to_string()))?;
+        written.push(
+            atomic::write_bytes(&path, &bytes)
+                .map_err(|e| RunFailed(format!("cannot write `{}`: {e}", path.display())))?,
+        );
+    }
     let mut provenance =
         super::provenance(&config, &fstsmc_gains, args.gains.as_deref(), started_at)?;
     // the controllers' points are simulated on the random road, one run at a time
@@ -415,7 +420,10 @@ fn measure(
 type Line = (Vec<(f64, f64)>, String, SeriesStyle);
 
 /// `limit.png`: one limit curve per deflection bound, passive and the measured runs marked.
-fn limit_png(study: &LimitStudy) -> Result<Vec<u8>, crate::io::figure::FigureError> {
+fn limit_figure(
+    study: &LimitStudy,
+    format: Format,
+) -> Result<Vec<u8>, crate::io::figure::FigureError> {
     use plotters::style::RGBColor;
     const DASHES: [Dash; 4] = [Dash::DOTTED, Dash::SOLID, Dash::DASHED, Dash::LONG_DASH];
     const COLOURS: [RGBColor; 4] = [
@@ -522,5 +530,5 @@ fn limit_png(study: &LimitStudy) -> Result<Vec<u8>, crate::io::figure::FigureErr
         curves,
         marks,
     };
-    render(&figure, Format::Png)
+    render(&figure, format)
 }

@@ -12,7 +12,6 @@ use crate::config::Config;
 use crate::control::signals::Recording;
 use crate::control::{ControllerKind, Gains};
 use crate::io::csv_out::CsvSeries;
-use crate::io::figure::Format;
 use crate::io::figure::runs::{ForcePanels, RunTrace, runs_figure};
 use crate::io::manifest;
 use crate::io::report::metrics_table;
@@ -25,6 +24,9 @@ use crate::sim::trace::Trace;
 /// Arguments of `susp simulate`.
 #[derive(Debug, Args)]
 pub struct SimulateArgs {
+    /// Figure files: png (default; 1050 px wide, 300 dpi), svg (3.5 in wide, vector) or both.
+    #[arg(long, value_enum, default_value_t = super::figures::FormatArg::Png)]
+    pub format: super::figures::FormatArg,
     /// Road case: bump, two-bumps, random or profile (`[road.profile]`) (overrides `road.kind`;
     /// default bump).
     #[arg(long, value_parser = clap::builder::PossibleValuesParser::new(RoadKind::NAMES))]
@@ -119,7 +121,11 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
         .collect();
     let stacked =
         runs_figure(&traces, ForcePanels::PerController).map_err(|e| RunFailed(e.to_string()))?;
-    written.push(super::figures::save(&figure, &stacked, Format::Png)?);
+    written.extend(super::figures::save_as(
+        &figure,
+        &stacked,
+        args.format.formats(),
+    )?);
     let mut provenance = super::provenance(&config, &gains, args.gains.as_deref(), started)?;
     if road_kind == RoadKind::Random {
         provenance

@@ -40,6 +40,9 @@ use crate::tune::run::{TuneError, Tuning};
 /// Arguments of `susp tune`.
 #[derive(Debug, Args)]
 pub struct TuneArgs {
+    /// Figure files: png (default; 1050 px wide, 300 dpi), svg (3.5 in wide, vector) or both.
+    #[arg(long, value_enum, default_value_t = super::figures::FormatArg::Png)]
+    pub format: super::figures::FormatArg,
     /// Road(s) the cost sums over; repeat for several (overrides `tune.roads`; default the
     /// configured road, bump).
     #[arg(long, value_parser = clap::builder::PossibleValuesParser::new(RoadKind::NAMES))]
@@ -240,10 +243,10 @@ pub fn run(args: &TuneArgs) -> anyhow::Result<()> {
         .iter()
         .map(|h| (h.cycle as f64, h.mean_cost))
         .collect();
-    written.push(super::figures::save(
+    written.extend(super::figures::save_as(
         &out.join("convergence.png"),
         &crate::io::figure::convergence::convergence_figure(&best_points, &mean_points),
-        crate::io::figure::Format::Png,
+        args.format.formats(),
     )?);
 
     // The tuned controller next to the paper's gains and passive, on the first tuned road.

@@ -7,6 +7,7 @@ mod config;
 mod controllers;
 mod design;
 mod docs;
+mod figure_bounds;
 mod figures;
 mod force_loops;
 mod limit;
