@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # Runs every test suite of a fresh checkout: the Rust crates (cargo test), then the Python
 # package: a virtual environment under target/, maturin, pytest, numpy and dask[distributed]
-# from PyPI, the wheel built from susp-py/ and installed, and pytest over susp-py/tests.
+# from PyPI, the wheel built from susp-py/ and installed, and pytest over susp-py/tests; then
+# the browser test of `susp report` (tests/browser: Debian's chromium, installed with apt-get
+# when missing, driven by Playwright from PyPI).
 # Exits non-zero when anything fails, including a pytest run that collected no test.
 #
 # Environment: PYTHON (default python3, >= 3.10), VENV (default target/venv),
@@ -41,6 +43,24 @@ status=0
 SUSP_BIN="$root/target/release/susp" python -m pytest susp-py/tests -q || status=$?
 if [ "$status" -eq 5 ]; then
     echo "pytest collected no test: failing" >&2
+    exit 1
+fi
+[ "$status" -eq 0 ] || exit "$status"
+
+echo "== susp report in a browser (Debian's headless Chromium, driven by Playwright)"
+# Debian's chromium package (not a downloaded browser); installed here when missing, as root
+# or through sudo. Playwright only drives it (executable_path), so it downloads no browser.
+chromium=${CHROMIUM:-/usr/bin/chromium}
+if [ ! -x "$chromium" ]; then
+    as_root=()
+    [ "$(id -u)" -eq 0 ] || as_root=(sudo)
+    "${as_root[@]}" apt-get update -q
+    DEBIAN_FRONTEND=noninteractive "${as_root[@]}" apt-get install -y -q chromium
+fi
+pip install --quiet "playwright>=1.40"
+SUSP_BIN="$root/target/release/susp" CHROMIUM="$chromium" python -m pytest tests/browser -q || status=$?
+if [ "$status" -eq 5 ]; then
+    echo "pytest collected no browser test: failing" >&2
     exit 1
 fi
 exit "$status"

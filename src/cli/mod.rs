@@ -7,6 +7,7 @@ pub mod lanes;
 pub mod limit;
 pub mod output;
 pub mod overrides;
+pub mod report;
 pub mod rerun;
 pub mod response;
 pub mod signals;
@@ -52,6 +53,8 @@ enum Command {
     Response(response::ResponseArgs),
     /// Run the command recorded in DIR/manifest.toml again into --out; say file by file whether the bits match.
     Rerun(rerun::RerunArgs),
+    /// Write DIR/report.html: one self-contained page of the folder's tables, figures, provenance and configuration.
+    Report(report::ReportArgs),
 }
 
 /// Options every subcommand shares.
@@ -115,6 +118,7 @@ pub fn main() -> ExitCode {
         Command::Figures(args) => figures::run(&args),
         Command::Response(args) => response::run(&args),
         Command::Rerun(args) => rerun::run(&args),
+        Command::Report(args) => report::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -14,8 +14,8 @@ use crate::control::{ControllerKind, Gains};
 use crate::io::csv_out::CsvSeries;
 use crate::io::figure::runs::{ForcePanels, RunTrace, runs_figure};
 use crate::io::manifest;
-use crate::io::report::metrics_table;
 use crate::io::report::simulate::{SimulateSettings, simulate_json};
+use crate::io::report::{metrics_csv, metrics_table};
 use crate::metrics::{self, Metrics};
 use crate::road::RoadKind;
 use crate::scenario::Scenario;
@@ -110,6 +110,12 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
         runs.push(out);
     }
 
+    let table: Vec<(&str, &Metrics)> = runs.iter().map(|r| (r.kind.name(), &r.metrics)).collect();
+    let metrics_path = args.common.out.join(format!("{road_kind}-metrics.csv"));
+    written.push(
+        crate::files::atomic::write_bytes(&metrics_path, metrics_csv(&table).as_bytes())
+            .map_err(|e| RunFailed(format!("cannot write `{}`: {e}", metrics_path.display())))?,
+    );
     let figure = args.common.out.join(format!("{road_kind}.png"));
     let traces: Vec<RunTrace> = runs
         .iter()
@@ -154,8 +160,6 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
         }
         emit(&text)?;
     } else {
-        let table: Vec<(&str, &Metrics)> =
-            runs.iter().map(|r| (r.kind.name(), &r.metrics)).collect();
         let mut text = format!(
             "{road_kind} road, {} s at dt = {} s, controller sampled every {} s, force loop {}\n\n",
             config.timing_for(road_kind).duration_s,

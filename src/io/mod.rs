@@ -4,4 +4,5 @@
 pub mod csv_out;
 pub mod figure;
 pub mod manifest;
+pub mod page;
 pub mod report;

@@ -119,7 +119,12 @@ fn simulate_bump_passive_writes_its_csv_and_figure() {
     let out = dir.path().join("out");
     assert_eq!(
         files_in(&out),
-        ["bump-passive.csv", "bump.png", "manifest.toml"]
+        [
+            "bump-metrics.csv",
+            "bump-passive.csv",
+            "bump.png",
+            "manifest.toml"
+        ]
     );
 
     let (header, rows) = read_csv(&out.join("bump-passive.csv"));
@@ -160,7 +165,12 @@ fn simulate_two_bumps_and_random_write_their_files() {
     let out = dir.path().join("out");
     assert_eq!(
         files_in(&out),
-        ["manifest.toml", "two-bumps-passive.csv", "two-bumps.png"]
+        [
+            "manifest.toml",
+            "two-bumps-metrics.csv",
+            "two-bumps-passive.csv",
+            "two-bumps.png"
+        ]
     );
     let (header, rows) = read_csv(&out.join("two-bumps-passive.csv"));
     assert_eq!(header, HEADER);
@@ -174,7 +184,12 @@ fn simulate_two_bumps_and_random_write_their_files() {
     let out = dir.path().join("out");
     assert_eq!(
         files_in(&out),
-        ["manifest.toml", "random-passive.csv", "random.png"]
+        [
+            "manifest.toml",
+            "random-metrics.csv",
+            "random-passive.csv",
+            "random.png"
+        ]
     );
     let (header, rows) = read_csv(&out.join("random-passive.csv"));
     assert_eq!(header, HEADER);
@@ -197,6 +212,7 @@ fn simulate_fstsmc_writes_both_runs() {
         files_in(&out),
         [
             "bump-fstsmc.csv",
+            "bump-metrics.csv",
             "bump-passive.csv",
             "bump.png",
             "manifest.toml"
@@ -247,8 +263,8 @@ fn simulate_json_prints_one_document_with_both_runs() {
         );
     }
     assert!(doc["improvement_over_passive_percent"].is_object(), "{doc}");
-    // the two runs, the figure and the manifest
-    assert_eq!(doc["files"].as_array().map(Vec::len), Some(4), "{doc}");
+    // the two runs, the metrics, the figure and the manifest
+    assert_eq!(doc["files"].as_array().map(Vec::len), Some(5), "{doc}");
 }
 
 #[test]
@@ -465,7 +481,12 @@ fn a_stdout_closed_before_the_write_is_not_a_failure() {
         // The files were still written.
         assert_eq!(
             files_in(&dir.path().join("out")),
-            ["bump-passive.csv", "bump.png", "manifest.toml"]
+            [
+                "bump-metrics.csv",
+                "bump-passive.csv",
+                "bump.png",
+                "manifest.toml"
+            ]
         );
     }
 }

@@ -169,14 +169,19 @@ fn rerun_reproduces_a_folder_and_names_a_file_that_differs() {
         .lines()
         .filter(|l| l.contains(".csv") || l.contains(".png"))
         .collect();
-    assert_eq!(verdicts.len(), 3, "{stdout}");
+    assert_eq!(verdicts.len(), 4, "{stdout}");
     assert!(
         verdicts
             .iter()
             .all(|l| l.trim_start().starts_with("identical")),
         "{stdout}"
     );
-    for name in ["bump-passive.csv", "bump-fstsmc.csv", "bump.png"] {
+    for name in [
+        "bump-passive.csv",
+        "bump-fstsmc.csv",
+        "bump-metrics.csv",
+        "bump.png",
+    ] {
         assert_eq!(
             std::fs::read(dir.path().join("out").join(name)).unwrap(),
             std::fs::read(dir.path().join("again").join(name)).unwrap(),
@@ -267,4 +272,54 @@ fn every_subcommand_records_its_folder_and_reruns_to_the_same_bits() {
         );
         assert!(stdout.contains("identical"), "{stdout}");
     }
+}
+
+#[test]
+fn report_writes_one_self_contained_page_of_the_folder() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    run(
+        d,
+        &[
+            "compare", "--roads", "bump", "--format", "both", "--out", "cmp",
+        ],
+        0,
+    );
+    let (stdout, _) = run(d, &["report", "cmp"], 0);
+    assert!(stdout.contains("wrote cmp/report.html"), "{stdout}");
+    let html = std::fs::read_to_string(d.join("cmp/report.html")).unwrap();
+    assert!(html.starts_with("<!DOCTYPE html>"));
+    // every SVG inlined once (no PNG twice: the SVG of the same figure stands for it)
+    let svgs = std::fs::read_dir(d.join("cmp"))
+        .unwrap()
+        .filter(|e| {
+            e.as_ref()
+                .unwrap()
+                .path()
+                .extension()
+                .is_some_and(|x| x == "svg")
+        })
+        .count();
+    assert!(svgs >= 2);
+    assert_eq!(html.matches("<svg class=\"figure\"").count(), svgs);
+    assert_eq!(html.matches("data:image/png;base64,").count(), 0);
+    // the tables, the provenance and the configuration
+    assert!(html.contains("<h3>compare.md</h3>") && html.contains("<td>fstsmc</td>"));
+    let m = manifest(&d.join("cmp"));
+    for f in m["files"].as_array().unwrap() {
+        assert!(html.contains(f["sha256"].as_str().unwrap()));
+    }
+    assert!(html.contains("[vehicle]"), "the configuration as TOML");
+    assert!(!html.contains("<script") && !html.contains("src=\"http"));
+
+    // a PNG-only folder: the figure inlined as a data: URI
+    run(d, &["simulate", "--road", "bump", "--out", "sim"], 0);
+    run(d, &["report", "sim"], 0);
+    let html = std::fs::read_to_string(d.join("sim/report.html")).unwrap();
+    assert_eq!(html.matches("data:image/png;base64,").count(), 1);
+    assert!(html.contains("<h3>bump-metrics.csv</h3>"));
+    assert!(html.contains("too long to show") || html.contains("Too long to show"));
+
+    let (_, stderr) = run(d, &["report", "nowhere"], 2);
+    assert!(stderr.contains("nowhere/manifest.toml"), "{stderr}");
 }

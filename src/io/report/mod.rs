@@ -10,6 +10,31 @@ use crate::metrics::{METRICS, Metrics};
 
 pub use crate::metrics::fmt_num;
 
+/// `simulate`'s `<road>-metrics.csv`: a row per metric (key, unit, each run's value, each
+/// run's improvement over the first in %, empty where it is not defined), values as the
+/// shortest decimal that reads back to the same double.
+pub fn metrics_csv(runs: &[(&str, &Metrics)]) -> String {
+    let mut header = vec!["metric".to_string(), "unit".to_string()];
+    header.extend(runs.iter().map(|(name, _)| name.to_string()));
+    for (name, _) in runs.iter().skip(1) {
+        header.push(format!("{name}_vs_{}_percent", runs[0].0));
+    }
+    let mut out = header.join(",") + "\n";
+    for info in &METRICS {
+        let values: Vec<f64> = runs.iter().map(|(_, m)| (info.get)(m)).collect();
+        let mut row = vec![info.key.to_string(), info.unit.to_string()];
+        row.extend(values.iter().map(|v| v.to_string()));
+        for v in values.iter().skip(1) {
+            row.push(
+                info.improvement_percent(values[0], *v)
+                    .map_or(String::new(), |p| p.to_string()),
+            );
+        }
+        out.push_str(&(row.join(",") + "\n"));
+    }
+    out
+}
+
 /// A metrics table: one row per measure, one column per run, and the improvement of each
 /// non-baseline run over the first (the baseline) in percent.
 pub fn metrics_table(runs: &[(&str, &Metrics)]) -> String {
