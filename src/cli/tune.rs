@@ -4,7 +4,7 @@
 //! The flow is [`crate::tune::run::Tuning`] (shared with the Python package), its problem
 //! [`crate::tune::design::DesignProblem`]: the paper's cost by default, or
 //! `[tune.objective]` on metrics, `[tune.constraints]`, log-scaled bounds and robust draws;
-//! with `[tune.pareto]` / `--pareto` a front by the multi-objective ABC ([`pareto`]).
+//! with `[tune.pareto]` / `--pareto` a front by the front optimizer of `[tune.pareto] optimizer` (the multi-objective ABC or NSGA-II, [`pareto`]).
 //!
 //! Exit codes: 0 when a feasible point was found; 1 when no candidate met every constraint
 //! (the least-violating gains are still written, marked `INFEASIBLE`, and the summary says

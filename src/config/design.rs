@@ -8,6 +8,7 @@ use toml::{Table, Value};
 use super::reader::{Problem, Rule, Section};
 use crate::metrics::{self, Better, METRICS, MetricInfo};
 use crate::robust::MAX_SPREAD;
+use crate::tune::front::FrontOptimizer;
 use crate::tune::settings::{Aggregate, DesignSettings, RobustSettings};
 use crate::tune::space::Scale;
 
@@ -180,6 +181,9 @@ pub fn read_design(
     }
     if let Some(n) = q.opt_int("archive", 2, 100_000, p) {
         design.archive_size = n as usize;
+    }
+    if let Some(name) = q.opt_choice("optimizer", &FrontOptimizer::NAMES, p) {
+        design.pareto_optimizer = FrontOptimizer::from_name(&name).unwrap_or_default();
     }
     q.finish(p);
     design

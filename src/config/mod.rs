@@ -31,6 +31,7 @@ use crate::scenario::Scenario;
 use crate::sim::{DEFAULT_DT_S, DEFAULT_TS_S, Limits, Timing};
 use crate::tune::abc::AbcSettings;
 use crate::tune::decision::LOOP_GAINS;
+use crate::tune::front::FrontOptimizer;
 use crate::tune::optimizer::Optimizer;
 use crate::tune::settings::DESIGN_ABC;
 use crate::tune::space::Param;
@@ -697,14 +698,6 @@ fn read_tune(doc: &Table, s: &mut Section, road: RoadKind, p: &mut Vec<Problem>)
         .opt_int("evaluations", 1, 1_000_000_000_000, p)
         .map(|v| v as usize);
     let population = s.opt_int("population", 4, 1_000_000, p).map(|v| v as usize);
-    if population.is_some() && optimizer == Optimizer::Abc {
-        p.push(Problem {
-            key: "tune.population".into(),
-            value: population.unwrap_or(0).to_string(),
-            rule: "is read by optimizer = \"de\" or \"cmaes\" only; the ABC's bees are tune.colony"
-                .into(),
-        });
-    }
     let normalize = match s
         .opt_choice("normalize", &["passive", "none"], p)
         .as_deref()
@@ -786,20 +779,32 @@ fn read_tune(doc: &Table, s: &mut Section, road: RoadKind, p: &mut Vec<Problem>)
             .modification_rate
             .or(Some(DESIGN_ABC.modification_rate));
     }
-    if !design.pareto.is_empty() {
-        // the front is the multi-objective ABC's, which runs its cycles
+    if design.pareto.is_empty() {
+        if population.is_some() && optimizer == Optimizer::Abc {
+            p.push(Problem {
+                key: "tune.population".into(),
+                value: population.unwrap_or(0).to_string(),
+                rule: "is read by optimizer = \"de\" or \"cmaes\" only; the ABC's bees are tune.colony"
+                    .into(),
+            });
+        }
+    } else {
+        // the front's optimizer is [tune.pareto] optimizer; tune.evaluations is its budget
         if optimizer != Optimizer::Abc {
             p.push(Problem {
                 key: "tune.optimizer".into(),
                 value: format!("\"{}\"", optimizer.name()),
-                rule: "must be \"abc\" with [tune.pareto]: a front is searched by the multi-objective ABC only".into(),
+                rule: format!(
+                    "is a single-objective optimizer and is not read with [tune.pareto]: choose the front optimizer with tune.pareto.optimizer, one of {}",
+                    FrontOptimizer::NAMES.map(|n| format!("\"{n}\"")).join(", ")
+                ),
             });
         }
-        if let Some(n) = evaluations {
+        if population.is_some() && design.pareto_optimizer != FrontOptimizer::Nsga2 {
             p.push(Problem {
-                key: "tune.evaluations".into(),
-                value: n.to_string(),
-                rule: "is not read with [tune.pareto]: the multi-objective ABC runs tune.cycles"
+                key: "tune.population".into(),
+                value: population.unwrap_or(0).to_string(),
+                rule: "is read with [tune.pareto] by optimizer = \"nsga2\" only; the multi-objective ABC's bees are tune.colony"
                     .into(),
             });
         }

@@ -8,19 +8,28 @@
 //! scouts for abandoned sources. [`pareto`] searches a [`Problem`] whose output is a
 //! [`MultiEvaluation`] (its objectives and a constraint violation). Per cycle:
 //!
-//! - **Employed phase**: for each source `i`, a guide `a` drawn uniformly from the archive (a
-//!   random other source while the archive is empty) gives the neighbour
-//!   `v_j = x_ij + phi (x_ij - a_j)` ([`Neighbour`]: one dimension, or each with the
-//!   modification rate), clamped to the box. `v` replaces `x_i` if it dominates `x_i` by the
-//!   constrained dominance below (trial counter reset), or, when neither dominates the other,
-//!   with probability 1/2 (a lateral move: trial counter incremented, as for a failure, so that
-//!   a source that only drifts along the front is still abandoned); otherwise the counter is
-//!   incremented.
-//! - **Onlooker phase**: each onlooker picks source `i` by roulette with weight
-//!   `dom(i)`, the number of sources `i` dominates (Akbari et al.'s fitness `dom(i) / FS`),
-//!   uniformly when no source dominates another, and searches it as an employed bee does.
-//! - **Scout phase**: the source with the largest counter, if above `limit`, is replaced by a
-//!   uniform random point, as in [`super::abc`].
+//! - **Employed phase**: each source `i` gives one neighbour `v_j = x_ij + phi (x_ij - a_j)`
+//!   ([`Neighbour`]: one dimension, or each with the modification rate), clamped to the box,
+//!   with a guide `a` chosen for diversity (below).
+//! - **Onlooker phase**: each onlooker picks a source by binary tournament with NSGA-II's
+//!   crowded comparison among the sources (Deb et al. 2002, section III-C: the lower
+//!   constrained-domination rank, then the larger crowding distance, then the first drawn), so
+//!   that onlookers favour good sources in sparse parts of the front, and searches it as an
+//!   employed bee does.
+//! - **Sources kept apart**: after each of the two phases, the sources and their neighbours
+//!   are sorted together into fronts by constrained domination and the next sources are the
+//!   first `food sources` of them, the front that does not fit cut by crowding distance
+//!   (NSGA-II's survival, Deb et al. 2002). A point that dominates the others early cannot
+//!   take every source: the sources stay spread over the fronts found.
+//! - **Guides**: with probability [`ARCHIVE_GUIDE`], an archive member chosen by binary
+//!   tournament on its crowding distance in the archive (the less crowded wins, the extremes
+//!   first; the leader selection of Raquel & Naval 2005, "An effective use of crowding
+//!   distance in multiobjective particle swarm optimization", GECCO, by tournament); otherwise
+//!   (and when the archive is empty, or the member is the source itself, which would make no
+//!   move) a uniform other source, as in the single-objective ABC.
+//! - **Scout phase**: each source carries a counter of the phases it has survived unchanged;
+//!   the source with the largest counter, if above `limit`, is replaced by a uniform random
+//!   point, as in [`super::abc`].
 //! - **Archive**: every feasible point evaluated is offered to the archive, serially in bee
 //!   order: it enters unless a member dominates or equals it, and evicts the members it
 //!   dominates. When the archive exceeds [`MoabcSettings::archive_size`], the member with the
@@ -35,21 +44,30 @@
 //! # Differences from Akbari et al. (2012)
 //!
 //! - The archive is truncated by crowding distance, not by their adaptive grid.
-//! - The guide of a bee is a uniform archive member (their paper also draws guides from the
-//!   archive); no guide weighting by grid density.
+//! - Guides are archive members picked by crowding tournament, or other sources; the
+//!   onlookers pick sources by crowded tournament, not by their `dom(i) / FS` roulette; the
+//!   sources survive by NSGA-II's rank and crowding rather than by greedy replacement. The
+//!   first version of this module drew every guide uniformly from the archive, replaced a
+//!   source greedily and picked onlookers by `dom(i)`: once one point dominated the rest,
+//!   every bee was pulled towards it and the front collapsed to one point (issue 32).
 //! - Constraints are handled by Deb's rules (the paper treats unconstrained problems).
 //! - The onlooker phase is synchronous (see [`super::abc`]), so that the evaluations of a
 //!   phase run in parallel; at most one scout flies per cycle.
-//! - A lateral move (neither point dominates) is taken with probability 1/2 and does not reset
-//!   the trial counter.
+//!
+//! # Budget
+//!
+//! With [`MoabcSettings::evaluations`] the run ends after that many evaluations (the cycles
+//! are not read): the phase that reaches it evaluates only its first bees (all drawn as
+//! usual), as in [`super::abc`].
 //!
 //! # Determinism
 //!
-//! As in [`super::abc`]: all random numbers of a phase are drawn serially (guide, dimension(s),
-//! phi, and the lateral-move coin, drawn for every bee whether used or not), the candidates
-//! are evaluated in parallel in chunks of [`Problem::batch_width`], and the sources and
-//! the archive are updated serially in bee order. The same seed gives the same bits on any
-//! number of threads. The `stop` flag and the observer work as in [`super::abc::minimize`].
+//! As in [`super::abc`]: all random numbers of a phase are drawn serially (per bee: for an
+//! onlooker its tournament's two indices; the guide coin, the guide's draws, then the
+//! neighbour's), the candidates are evaluated in parallel in chunks of
+//! [`Problem::batch_width`], and the sources and the archive are updated serially in bee
+//! order. The same seed gives the same bits on any number of threads and any lane width. The
+//! `stop` flag and the observer work as in [`super::abc::minimize`].
 //!
 //! # History
 //!
@@ -59,29 +77,47 @@
 
 use std::sync::atomic::AtomicBool;
 
-use super::abc::colony::{Roulette, scout_source};
+use super::abc::colony::scout_source;
 use super::abc::neighbour::partner;
 use super::abc::{self, AbcError, Neighbour};
 use super::driver::{Cycles, run_cycles};
 use super::evaluation::{MultiEvaluation, pareto_dominates};
+use super::front::crowding_distances;
 use super::hypervolume::{self, HypervolumeError};
+use super::nsga2::non_dominated_sort;
 use super::problem::{Bounds, Problem, evaluate_points};
 use crate::rng::{self, SuspRng};
+
+/// The probability that a bee's guide is an archive member rather than another source (module
+/// documentation). 1/2: the archive pulls the sources towards the front found, the other
+/// sources keep the steps as large as the spread of the colony.
+pub const ARCHIVE_GUIDE: f64 = 0.5;
+
+/// The MOABC's default modification rate (Karaboga & Akay 2011's MR; each coordinate of a
+/// neighbour changes with this probability), also `susp tune --pareto`'s without
+/// `tune.modification_rate`. Measured (tests/suite/fronts.rs, docs/tuning.md): with one
+/// coordinate per neighbour, or MR = 0.3, the colony converged too slowly at about 1000
+/// evaluations and could still end with a front of one point on the bump; with 0.8 it did
+/// not, on ZDT1/ZDT2, the valley problem of the tests and the bump.
+pub const FRONT_MODIFICATION_RATE: f64 = 0.8;
 
 /// Settings of a MOABC run.
 #[derive(Debug, Clone, PartialEq)]
 pub struct MoabcSettings {
     /// Number of bees, >= 4 (default 100); `colony_size / 2` food sources.
     pub colony_size: usize,
-    /// Number of cycles after the initial one, >= 1 (default 100).
+    /// Number of cycles after the initial one, >= 1 (default 100); not read with a budget.
     pub cycles: usize,
-    /// Trials without improvement before a source is abandoned; `None` (default) means
+    /// Phases a source may survive unchanged before it is abandoned; `None` (default) means
     /// `food sources x dimension`.
     pub limit: Option<usize>,
     /// Largest archive size, >= 2 (default 100).
     pub archive_size: usize,
-    /// Neighbour rule (default one dimension, the basic ABC's).
+    /// Neighbour rule (default the modification rate [`FRONT_MODIFICATION_RATE`]).
     pub neighbour: Neighbour,
+    /// Budget of evaluations, >= the food sources (evaluated first); `None` (default): the run
+    /// ends after [`MoabcSettings::cycles`].
+    pub evaluations: Option<usize>,
     /// Reference point of the hypervolume in the history, one finite value per objective
     /// (the objectives' units), e.g. `[1.1, 1.1]` for ZDT problems. No default: it depends on
     /// the problem.
@@ -98,7 +134,8 @@ impl MoabcSettings {
             cycles: 100,
             limit: None,
             archive_size: 100,
-            neighbour: Neighbour::OneDimension,
+            neighbour: Neighbour::ModificationRate(FRONT_MODIFICATION_RATE),
+            evaluations: None,
             reference,
             seed: 0,
         }
@@ -106,14 +143,23 @@ impl MoabcSettings {
 
     /// Checks the ranges listed on the fields against a problem of `objectives` objectives.
     pub fn validate(&self, objectives: usize) -> Result<(), MoabcError> {
-        abc::AbcSettings {
+        let abc = abc::AbcSettings {
             colony_size: self.colony_size,
             cycles: self.cycles,
             limit: self.limit,
             seed: self.seed,
-        }
-        .validate()?;
+        };
+        abc.validate()?;
         self.neighbour.validate()?;
+        if let Some(n) = self.evaluations
+            && n < abc.food_sources()
+        {
+            return Err(AbcError::Evaluations {
+                evaluations: n,
+                sources: abc.food_sources(),
+            }
+            .into());
+        }
         if self.archive_size < 2 {
             return Err(MoabcError::ArchiveSize(self.archive_size));
         }
@@ -135,7 +181,8 @@ impl MoabcSettings {
 /// Invalid MOABC settings; each message names the setting, its value and the rule.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum MoabcError {
-    /// A rule shared with the single-objective ABC (colony, cycles, bounds, modification rate).
+    /// A rule shared with the single-objective ABC (colony, cycles, bounds, modification rate,
+    /// budget).
     #[error("{0}")]
     Abc(#[from] AbcError),
     /// Archive too small.
@@ -229,6 +276,7 @@ pub fn pareto<P: Problem<Output = MultiEvaluation> + ?Sized>(
         archive: Archive::new(settings.archive_size),
         least: None,
         evaluations: 0,
+        budget: settings.evaluations.unwrap_or(usize::MAX),
         neighbour: settings.neighbour,
     };
     for (x, e) in positions.chunks_exact(dim).zip(&evals) {
@@ -245,7 +293,12 @@ pub fn pareto<P: Problem<Output = MultiEvaluation> + ?Sized>(
         rng,
         hive,
     };
-    let history = run_cycles(&mut run, settings.cycles, stop, on_cycle);
+    let cycles = if settings.evaluations.is_some() {
+        usize::MAX
+    } else {
+        settings.cycles
+    };
+    let history = run_cycles(&mut run, cycles, stop, on_cycle);
     let hive = run.hive;
     let least_violating = if hive.archive.points.is_empty() {
         hive.least
@@ -286,8 +339,7 @@ impl<P: Problem<Output = MultiEvaluation> + ?Sized> Cycles for MoabcRun<'_, P> {
                 self.hive.search(problem, bounds, &employed, rng);
             }
             1 => {
-                let wheel = Roulette::from_weights(&self.hive.domination_counts());
-                let onlookers: Vec<usize> = (0..sources).map(|_| wheel.pick(rng)).collect();
+                let onlookers = self.hive.onlooker_targets(rng);
                 self.hive.search(problem, bounds, &onlookers, rng);
             }
             _ => self.hive.scout(problem, bounds, self.limit, rng),
@@ -297,18 +349,38 @@ impl<P: Problem<Output = MultiEvaluation> + ?Sized> Cycles for MoabcRun<'_, P> {
     fn record(&self, cycle: usize) -> MoabcRecord {
         self.hive.record(cycle, self.reference)
     }
+
+    fn exhausted(&self) -> bool {
+        self.hive.evaluations >= self.hive.budget
+    }
 }
 
-/// Food sources, trial counters, the archive and the least-violating point.
+/// Food sources, their counters, the archive and the least-violating point.
 struct Hive {
     dim: usize,
     positions: Vec<f64>,
     evals: Vec<MultiEvaluation>,
+    /// Phases each source has survived unchanged (reset when a scout replaces it).
     trials: Vec<usize>,
     archive: Archive,
     least: Option<(Vec<f64>, MultiEvaluation)>,
     evaluations: usize,
+    budget: usize,
     neighbour: Neighbour,
+}
+
+/// Rank and crowding distance of each point of `evals` (NSGA-II's, by constrained domination).
+fn rank_and_crowding(evals: &[MultiEvaluation]) -> (Vec<usize>, Vec<f64>) {
+    let mut rank = vec![0; evals.len()];
+    let mut crowding = vec![0.0; evals.len()];
+    for (r, front) in non_dominated_sort(evals).iter().enumerate() {
+        let objectives: Vec<&[f64]> = front.iter().map(|&i| &evals[i].objectives[..]).collect();
+        for (&i, d) in front.iter().zip(crowding_distances(&objectives)) {
+            rank[i] = r;
+            crowding[i] = d;
+        }
+    }
+    (rank, crowding)
 }
 
 impl Hive {
@@ -331,7 +403,23 @@ impl Hive {
         }
     }
 
-    /// One employed or onlooker phase: bee `n` searches source `targets[n]`.
+    /// The sources of the onlookers: per onlooker, a binary tournament by the crowded
+    /// comparison (two uniform draws; the lower rank, then the larger crowding, then the first).
+    fn onlooker_targets(&self, rng: &mut SuspRng) -> Vec<usize> {
+        let n = self.evals.len();
+        let (rank, crowding) = rank_and_crowding(&self.evals);
+        (0..n)
+            .map(|_| {
+                let a = rng::index(rng, n);
+                let b = rng::index(rng, n);
+                let better = rank[b] < rank[a] || (rank[b] == rank[a] && crowding[b] > crowding[a]);
+                if better { b } else { a }
+            })
+            .collect()
+    }
+
+    /// One employed or onlooker phase: bee `n` searches source `targets[n]`; then the sources
+    /// and the neighbours survive together by rank and crowding.
     fn search<P: Problem<Output = MultiEvaluation> + ?Sized>(
         &mut self,
         problem: &P,
@@ -340,40 +428,86 @@ impl Hive {
         rng: &mut SuspRng,
     ) {
         let sources = self.evals.len();
-        let mut candidates = Vec::with_capacity(targets.len() * self.dim);
-        let mut coins = Vec::with_capacity(targets.len());
+        let dim = self.dim;
+        let archive_crowding = {
+            let objectives: Vec<&[f64]> = self
+                .archive
+                .points
+                .iter()
+                .map(|p| p.objectives.as_slice())
+                .collect();
+            crowding_distances(&objectives)
+        };
+        let mut candidates = Vec::with_capacity(targets.len() * dim);
         for &i in targets {
-            let guide: &[f64] = if self.archive.points.is_empty() {
-                self.position(partner(i, sources, rng))
-            } else {
-                &self.archive.points[rng::index(rng, self.archive.points.len())].x
-            };
+            let members = self.archive.points.len();
+            let mut guide = None;
+            if members > 0 && rng::unit(rng) < ARCHIVE_GUIDE {
+                let a = rng::index(rng, members);
+                let b = rng::index(rng, members);
+                let k = if archive_crowding[b] > archive_crowding[a] {
+                    b
+                } else {
+                    a
+                };
+                let member = &self.archive.points[k].x;
+                // the source itself as its guide would make no move
+                if member.as_slice() != self.position(i) {
+                    guide = Some(member.as_slice());
+                }
+            }
+            let guide = guide.unwrap_or_else(|| self.position(partner(i, sources, rng)));
             let start = candidates.len();
             candidates.extend_from_slice(self.position(i));
             self.neighbour
                 .apply(&mut candidates[start..], guide, bounds, rng);
-            coins.push(rng::unit(rng) < 0.5);
         }
-        let evals = evaluate_points(problem, &candidates, self.dim);
-        for (((&i, x), e), lateral) in targets
-            .iter()
-            .zip(candidates.chunks_exact(self.dim))
-            .zip(evals)
-            .zip(coins)
-        {
-            self.note(x, &e);
-            let dominates = e.dominates(&self.evals[i]);
-            let replace = dominates || (lateral && !self.evals[i].dominates(&e));
-            if replace {
-                self.positions[i * self.dim..(i + 1) * self.dim].copy_from_slice(x);
-                self.evals[i] = e;
-            }
-            if dominates {
-                self.trials[i] = 0;
+        // the phase that reaches the budget evaluates its first bees only
+        let affordable = targets
+            .len()
+            .min(self.budget.saturating_sub(self.evaluations));
+        candidates.truncate(affordable * dim);
+        let evals = evaluate_points(problem, &candidates, dim);
+        for (x, e) in candidates.chunks_exact(dim).zip(&evals) {
+            self.note(x, e);
+        }
+
+        // survival: the sources then the neighbours, sorted together, filled front by front
+        let mut pool_e = std::mem::take(&mut self.evals);
+        pool_e.extend(evals);
+        let mut chosen = Vec::with_capacity(sources);
+        for front in non_dominated_sort(&pool_e) {
+            if chosen.len() + front.len() <= sources {
+                chosen.extend_from_slice(&front);
             } else {
-                self.trials[i] += 1;
+                let objectives: Vec<&[f64]> =
+                    front.iter().map(|&i| &pool_e[i].objectives[..]).collect();
+                let d = crowding_distances(&objectives);
+                let mut order: Vec<usize> = (0..front.len()).collect();
+                // largest distance first, the earlier member on a tie
+                order.sort_by(|&a, &b| d[b].total_cmp(&d[a]).then(a.cmp(&b)));
+                chosen.extend(order[..sources - chosen.len()].iter().map(|&k| front[k]));
+            }
+            if chosen.len() == sources {
+                break;
             }
         }
+        chosen.sort_unstable();
+        let mut positions = Vec::with_capacity(sources * dim);
+        let mut trials = Vec::with_capacity(sources);
+        for &k in &chosen {
+            if k < sources {
+                positions.extend_from_slice(self.position(k));
+                trials.push(self.trials[k] + 1);
+            } else {
+                positions
+                    .extend_from_slice(&candidates[(k - sources) * dim..(k - sources + 1) * dim]);
+                trials.push(0);
+            }
+        }
+        self.evals = chosen.iter().map(|&k| pool_e[k].clone()).collect();
+        self.positions = positions;
+        self.trials = trials;
     }
 
     fn scout<P: Problem<Output = MultiEvaluation> + ?Sized>(
@@ -393,14 +527,6 @@ impl Hive {
         self.positions[i * self.dim..(i + 1) * self.dim].copy_from_slice(&x);
         self.evals[i] = e;
         self.trials[i] = 0;
-    }
-
-    /// `dom(i)`: how many sources source `i` dominates (Akbari et al.'s onlooker fitness).
-    fn domination_counts(&self) -> Vec<f64> {
-        self.evals
-            .iter()
-            .map(|a| self.evals.iter().filter(|b| a.dominates(b)).count() as f64)
-            .collect()
     }
 
     fn record(&self, cycle: usize, reference: &[f64]) -> MoabcRecord {
@@ -453,7 +579,12 @@ impl Archive {
             objectives: objectives.to_vec(),
         });
         while self.points.len() > self.capacity {
-            let distance = crowding_distances(&self.points);
+            let objectives: Vec<&[f64]> = self
+                .points
+                .iter()
+                .map(|p| p.objectives.as_slice())
+                .collect();
+            let distance = crowding_distances(&objectives);
             // the first member with the smallest distance (serial, deterministic)
             let worst = distance
                 .iter()
@@ -468,28 +599,4 @@ impl Archive {
             self.points.remove(worst);
         }
     }
-}
-
-/// NSGA-II crowding distance of each archive member (Deb et al. 2002): per objective, the
-/// members sorted by it, the extremes infinite, the others adding the normalized gap between
-/// their neighbours.
-fn crowding_distances(points: &[ArchivePoint]) -> Vec<f64> {
-    let n = points.len();
-    let m = points.first().map_or(0, |p| p.objectives.len());
-    let mut distance = vec![0.0; n];
-    let mut order: Vec<usize> = (0..n).collect();
-    for k in 0..m {
-        let f = |i: usize| points[i].objectives[k];
-        // stable sort with the index as the tie-break: the same order on every run
-        order.sort_by(|&a, &b| f(a).total_cmp(&f(b)).then(a.cmp(&b)));
-        let (lo, hi) = (f(order[0]), f(order[n - 1]));
-        distance[order[0]] = f64::INFINITY;
-        distance[order[n - 1]] = f64::INFINITY;
-        if hi > lo {
-            for w in order.windows(3) {
-                distance[w[1]] += (f(w[2]) - f(w[0])) / (hi - lo);
-            }
-        }
-    }
-    distance
 }

@@ -166,6 +166,8 @@ pub struct DesignSettings {
     pub pareto: Vec<&'static MetricInfo>,
     /// `[tune.pareto] archive`: largest archive size, >= 2 (default 100).
     pub archive_size: usize,
+    /// `[tune.pareto] optimizer`: the front optimizer (default the multi-objective ABC).
+    pub pareto_optimizer: crate::tune::front::FrontOptimizer,
 }
 
 /// The ABC's defaults for a design problem (a single-objective tune with `[tune.objective]` or

@@ -822,6 +822,25 @@ fn the_optimizer_budget_and_population_are_read_and_bad_values_named() {
         (c.tune.optimizer, c.tune.evaluations, c.tune.population),
         (Optimizer::Cmaes, Some(500), Some(12))
     );
+    // a front: [tune.pareto] optimizer, at the budget tune.evaluations (NSGA-II reads the
+    // population too)
+    use susp::tune::front::FrontOptimizer;
+    let front =
+        "[tune.pareto]\nobjectives = [\"weighted_rms_accel_m_s2\", \"rms_tire_load_ratio\"]\n";
+    let c = config::from_str(front).unwrap();
+    assert_eq!(c.tune.design.pareto_optimizer, FrontOptimizer::Moabc);
+    let c = config::from_str(&format!(
+        "[tune]\nevaluations = 100\npopulation = 20\n{front}optimizer = \"nsga2\"\n"
+    ))
+    .unwrap();
+    assert_eq!(
+        (
+            c.tune.design.pareto_optimizer,
+            c.tune.evaluations,
+            c.tune.population
+        ),
+        (FrontOptimizer::Nsga2, Some(100), Some(20))
+    );
     // each problem names the key, the value and what is allowed
     for (text, key, words) in [
         (
@@ -847,12 +866,17 @@ fn the_optimizer_budget_and_population_are_read_and_bad_values_named() {
         (
             "[tune]\noptimizer = \"de\"\n[tune.pareto]\nobjectives = [\"weighted_rms_accel_m_s2\", \"rms_tire_load_ratio\"]\n",
             "tune.optimizer",
-            &["\"de\"", "multi-objective ABC"][..],
+            &["\"de\"", "tune.pareto.optimizer", "\"moabc\"", "\"nsga2\""][..],
         ),
         (
-            "[tune]\nevaluations = 100\n[tune.pareto]\nobjectives = [\"weighted_rms_accel_m_s2\", \"rms_tire_load_ratio\"]\n",
-            "tune.evaluations",
-            &["100", "tune.cycles"][..],
+            "[tune]\npopulation = 30\n[tune.pareto]\nobjectives = [\"weighted_rms_accel_m_s2\", \"rms_tire_load_ratio\"]\n",
+            "tune.population",
+            &["30", "\"nsga2\"", "tune.colony"][..],
+        ),
+        (
+            "[tune.pareto]\nobjectives = [\"weighted_rms_accel_m_s2\", \"rms_tire_load_ratio\"]\noptimizer = \"spea2\"\n",
+            "tune.pareto.optimizer",
+            &["\"spea2\"", "\"moabc\"", "\"nsga2\""][..],
         ),
     ] {
         let p = assert_rejects(text, key).to_string();

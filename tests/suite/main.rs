@@ -10,6 +10,7 @@ mod docs;
 mod figure_bounds;
 mod figures;
 mod force_loops;
+mod fronts;
 mod limit;
 mod optimizers;
 mod plant;

@@ -241,9 +241,9 @@ fn log_scale_finds_an_optimum_at_1e_3_that_the_linear_box_misses() {
 /// ZDT1 (`concave = false`: f2 = g (1 - sqrt(f1 / g))) and ZDT2 (f2 = g (1 - (f1 / g)^2)),
 /// 30 variables in [0, 1], g = 1 + 9 mean(x2..x30); fronts at g = 1. An optional constraint
 /// `x1 >= min_x1` exercises the infeasible path.
-struct Zdt {
-    zdt2: bool,
-    min_x1: f64,
+pub(crate) struct Zdt {
+    pub(crate) zdt2: bool,
+    pub(crate) min_x1: f64,
 }
 impl Problem for Zdt {
     type Output = MultiEvaluation;
@@ -267,8 +267,8 @@ impl Problem for Zdt {
 }
 
 /// Exact hypervolumes of the true fronts w.r.t. (1.1, 1.1): 1.21 - integral of f2 over [0, 1].
-const ZDT1_HV: f64 = 1.21 - 1.0 / 3.0;
-const ZDT2_HV: f64 = 1.21 - 2.0 / 3.0;
+pub(crate) const ZDT1_HV: f64 = 1.21 - 1.0 / 3.0;
+pub(crate) const ZDT2_HV: f64 = 1.21 - 2.0 / 3.0;
 
 fn zdt_settings(seed: u64) -> MoabcSettings {
     MoabcSettings {
@@ -280,7 +280,7 @@ fn zdt_settings(seed: u64) -> MoabcSettings {
     }
 }
 
-fn zdt_bounds() -> Bounds {
+pub(crate) fn zdt_bounds() -> Bounds {
     Bounds::new(vec![0.0; 30], vec![1.0; 30]).unwrap()
 }
 

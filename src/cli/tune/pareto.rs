@@ -1,6 +1,8 @@
-//! `susp tune --pareto`: the front of 2 or 3 metric objectives by the multi-objective ABC
-//! ([`crate::tune::moabc`]) over the same [`DesignProblem`] (constraints, log bounds, roads,
-//! robust draws). Writes `pareto.csv`, `pareto.png`, `history.csv` (hypervolume per cycle) and
+//! `susp tune --pareto`: the front of 2 or 3 metric objectives by the front optimizer of
+//! `[tune.pareto] optimizer` ([`crate::tune::front`]: the multi-objective ABC or NSGA-II, at
+//! the budget `tune.evaluations`) over the same [`DesignProblem`] (constraints, log bounds,
+//! roads, robust draws). Writes `pareto.csv`, `pareto.png`, `history.csv` (hypervolume per
+//! cycle or generation) and
 //! one gains file per front point, `pareto/point-K.toml`, for `susp simulate --gains`.
 //!
 //! The hypervolume's reference point is passive's own objective vector (aggregated as the
@@ -29,11 +31,10 @@ use crate::io::figure::style::REFERENCE;
 use crate::io::figure::{Axis, Format, Marker, Series, Unit};
 use crate::io::report::tune::force_loop_table;
 use crate::road::RoadKind;
-use crate::tune::abc::Neighbour;
 use crate::tune::decision::Candidate;
 use crate::tune::design::{Assessment, DesignProblem};
 use crate::tune::evaluation::pareto_dominates;
-use crate::tune::moabc::{self, MoabcRecord, MoabcSettings};
+use crate::tune::front::{FrontOptimizer, FrontRecord, FrontSearch, FrontSettings};
 use crate::tune::summary;
 
 /// Index of the knee of `front` (objective vectors): nearest to the ideal point after scaling
@@ -69,8 +70,6 @@ pub(super) fn run(
     problem: &DesignProblem,
     pool: &rayon::ThreadPool,
 ) -> anyhow::Result<()> {
-    let design = &config.tune.design;
-    let abc = &config.tune.abc;
     let paper = Gains::paper();
     let (passive_a, paper_a) = pool.install(|| {
         rayon::join(
@@ -79,19 +78,9 @@ pub(super) fn run(
         )
     });
     let reference = passive_a.objectives.clone();
-    let settings = MoabcSettings {
-        colony_size: abc.colony_size,
-        cycles: abc.cycles,
-        limit: abc.limit,
-        archive_size: design.archive_size,
-        neighbour: design
-            .modification_rate
-            .map_or(Neighbour::OneDimension, Neighbour::ModificationRate),
-        reference: reference.clone(),
-        seed: abc.seed,
-    };
+    let settings = FrontSettings::of(&config.tune, reference.clone());
     let keys: Vec<&str> = problem.pareto_objectives().iter().map(|i| i.key).collect();
-    settings.validate(keys.len()).map_err(|e| {
+    settings.check(keys.len()).map_err(|e| {
         InputError(format!(
             "tune.pareto: {e} (reference = passive's objectives)"
         ))
@@ -104,15 +93,12 @@ pub(super) fn run(
     }
     let roads: Vec<&str> = config.tune.roads.iter().map(|r| r.name()).collect();
     note!(
-        "front of {} on {} ({} plant{} each) with MOABC: colony {}, {} cycles, archive {}, seed {}, {} thread{}",
+        "front of {} on {} ({} plant{} each) with {}, {} thread{}",
         keys.join(" / "),
         roads.join(" + "),
         problem.plants().len(),
         if problem.plants().len() == 1 { "" } else { "s" },
-        settings.colony_size,
-        settings.cycles,
-        settings.archive_size,
-        settings.seed,
+        settings.describe(),
         pool.current_num_threads(),
         if pool.current_num_threads() == 1 {
             ""
@@ -120,18 +106,21 @@ pub(super) fn run(
             "s"
         },
     );
+    let generation = match settings.optimizer() {
+        FrontOptimizer::Moabc => "cycle",
+        FrontOptimizer::Nsga2 => "generation",
+    };
     let started = std::time::Instant::now();
     let result = pool
         .install(|| {
-            moabc::pareto(
+            settings.search(
                 &problem.as_pareto(),
                 problem.space().bounds(),
-                &settings,
                 &stop,
-                &mut |r: &MoabcRecord| {
+                &mut |r: &FrontRecord| {
                     note!(
-                        "cycle {:>3}: {:>6} evaluations, {} front points, hypervolume {:.6e}, feasible {:.2}",
-                        r.cycle, r.evaluations, r.archive_len, r.hypervolume, r.feasible_fraction
+                        "{} {:>3}: {:>6} evaluations, {} front points, hypervolume {:.6e}, feasible {:.2}",
+                        generation, r.cycle, r.evaluations, r.archive_len, r.hypervolume, r.feasible_fraction
                     )
                 },
             )
@@ -359,7 +348,7 @@ pub(super) fn run(
 
 /// history.csv of a front: per cycle the evaluations, archive size, hypervolume (reference:
 /// passive's objectives) and the fraction of feasible food sources.
-pub fn history_csv(history: &[MoabcRecord]) -> String {
+pub fn history_csv(history: &[FrontRecord]) -> String {
     let mut text = String::from("cycle,evaluations,front_points,hypervolume,feasible_fraction\n");
     for h in history {
         let mut line = format!("{},{},{}", h.cycle, h.evaluations, h.archive_len);
