@@ -26,15 +26,17 @@ use crate::control::gains::TUNED_NAMES;
 use crate::control::{ControllerKind, Gains};
 use crate::files::atomic;
 use crate::io::csv_out::format_number;
-use crate::io::figure::front::{Front, Mark, front2, front3};
+use crate::io::figure::front::{Front, Mark, front2, front3, title_fits};
 use crate::io::figure::style::REFERENCE;
 use crate::io::figure::{Axis, Format, Marker, Series, Unit};
 use crate::io::report::tune::force_loop_table;
+use crate::metrics::MetricInfo;
 use crate::road::RoadKind;
 use crate::tune::decision::Candidate;
 use crate::tune::design::{Assessment, DesignProblem};
 use crate::tune::evaluation::pareto_dominates;
 use crate::tune::front::{FrontOptimizer, FrontRecord, FrontSearch, FrontSettings};
+use crate::tune::settings::Normalize;
 use crate::tune::summary;
 
 /// Index of the knee of `front` (objective vectors): nearest to the ideal point after scaling
@@ -193,8 +195,16 @@ pub(super) fn run(
         &objectives,
         &[&passive_a.objectives, &paper_a.objectives],
     );
+    let titles: Vec<[String; 4]> = problem
+        .pareto_objectives()
+        .iter()
+        .enumerate()
+        .map(|(i, info)| axis_titles(info, i, roads.len(), config.tune.normalize))
+        .collect();
+    let passive_label = passive_label(roads.len(), config.tune.normalize);
     let png = front_png(
-        &keys,
+        &titles,
+        &passive_label,
         &objectives,
         &passive_a.objectives,
         &paper_a.objectives,
@@ -493,8 +503,70 @@ fn front_figure2<'a>(
     }
 }
 
+/// The titles of the front figure's axis of objective `i` (metric `info`) over `roads` roads,
+/// most descriptive first (issue 32: the figure speaks the user's language); the figure takes
+/// per axis the first that fits ([`title_fits`]; at the figure's label size a title holds about
+/// 45 characters on the x axis, 30 on the y axis):
+///
+/// - the metric's description from [`crate::metrics::METRICS`], sentence case;
+/// - its key, as in pareto.csv (lower case, as written);
+/// - on several roads, the key over passive without the sum (passive's legend label,
+///   [`passive_label`], then says that each axis sums the roads);
+/// - `Objective i`.
+///
+/// Each says what is plotted: normalized by passive ([`Normalize::Passive`], the default), the
+/// metric over passive's on one road (`... / passive`, passive at 1), or on several roads the
+/// sum over them of that ratio (`Sum over N roads of ... / passive`, passive at N); with
+/// `normalize = "none"` the metric (summed over the roads) in its unit.
+pub(crate) fn axis_titles(
+    info: &MetricInfo,
+    i: usize,
+    roads: usize,
+    normalize: Normalize,
+) -> [String; 4] {
+    let what = |name: &str, sentence: bool, roads: usize| {
+        let value = match normalize {
+            Normalize::Passive => format!("{name} / passive"),
+            Normalize::None if info.unit == "-" => name.to_string(),
+            Normalize::None => format!("{name} ({})", info.unit),
+        };
+        if roads > 1 {
+            format!("Sum over {roads} roads of {value}")
+        } else if sentence {
+            sentence_case(&value)
+        } else {
+            value
+        }
+    };
+    [
+        what(info.description, true, roads),
+        what(info.key, false, roads),
+        what(info.key, false, 1),
+        format!("Objective {}", i + 1),
+    ]
+}
+
+/// `s` with its first letter upper case (an axis title starts a sentence).
+fn sentence_case(s: &str) -> String {
+    let mut c = s.chars();
+    c.next()
+        .map_or_else(String::new, |f| f.to_uppercase().chain(c).collect())
+}
+
+/// The legend label of passive's mark: on a front over several roads, what every axis sums
+/// (normalized by passive, passive sits at `N`, 1 per road).
+pub(crate) fn passive_label(roads: usize, normalize: Normalize) -> String {
+    match normalize {
+        _ if roads < 2 => "passive".to_string(),
+        Normalize::Passive => format!("passive (at {roads}: each axis sums {roads} roads)"),
+        Normalize::None => format!("passive (each axis sums {roads} roads)"),
+    }
+}
+
+/// The front figure: per axis the first of its `titles` ([`axis_titles`]) that fits.
 fn front_png(
-    keys: &[&str],
+    titles: &[[String; 4]],
+    passive_label: &str,
     objectives: &[Vec<f64>],
     passive: &[f64],
     paper: &[f64],
@@ -502,18 +574,23 @@ fn front_png(
     limit: &[(f64, f64)],
 ) -> Result<Vec<u8>, crate::io::figure::FigureError> {
     use plotters::style::RGBColor;
-    let axis = |i: usize, short: bool| {
-        let name = if short {
-            format!("Objective {}", i + 1)
-        } else {
-            format!("{} / passive", keys[i])
-        };
-        Axis::new(name, Unit::Dimensionless)
-    };
-    let marks_for = |n: usize| -> Vec<(&'static str, Vec<f64>, Marker, RGBColor)> {
+    let n = titles.len();
+    let axes: Vec<Axis> = titles
+        .iter()
+        .enumerate()
+        .map(|(k, t)| {
+            let axis = |name: &String| Axis::new(name.clone(), Unit::Dimensionless);
+            t.iter()
+                .map(axis)
+                .find(|a| title_fits(a, n, k))
+                .unwrap_or_else(|| axis(&t[3]))
+        })
+        .collect();
+    let axis = |i: usize| axes[i].clone();
+    let marks_for = |n: usize| -> Vec<(&str, Vec<f64>, Marker, RGBColor)> {
         let mut marks = vec![
             (
-                "passive",
+                passive_label,
                 passive[..n].to_vec(),
                 Marker::Square,
                 RGBColor(90, 90, 90),
@@ -538,8 +615,8 @@ fn front_png(
         }
         marks
     };
-    let draw = |short: bool| -> Result<Vec<u8>, crate::io::figure::FigureError> {
-        if keys.len() == 2 {
+    let draw = || -> Result<Vec<u8>, crate::io::figure::FigureError> {
+        if n == 2 {
             let front: Vec<[f64; 2]> = objectives.iter().map(|p| [p[0], p[1]]).collect();
             let marks = marks_for(2)
                 .into_iter()
@@ -551,7 +628,7 @@ fn front_png(
                 })
                 .collect();
             front2(
-                &front_figure2([axis(0, short), axis(1, short)], &front, marks, limit),
+                &front_figure2([axis(0), axis(1)], &front, marks, limit),
                 Format::Png,
             )
         } else {
@@ -567,7 +644,7 @@ fn front_png(
                 .collect();
             front3(
                 &Front {
-                    axes: [axis(0, short), axis(1, short), axis(2, short)],
+                    axes: [axis(0), axis(1), axis(2)],
                     evaluated: &[],
                     front: &front,
                     marks,
@@ -577,8 +654,7 @@ fn front_png(
             )
         }
     };
-    // a long metric key may not fit an axis: fall back to numbered axes
-    draw(false).or_else(|_| draw(true))
+    draw()
 }
 
 #[cfg(test)]
@@ -606,6 +682,77 @@ mod tests {
         assert!(without.references.is_empty());
         let svg = String::from_utf8(front2(&without, Format::Svg).unwrap()).unwrap();
         assert!(!svg.contains(h2_limit::LABEL));
+    }
+
+    #[test]
+    fn the_axis_titles_say_what_is_plotted_and_the_figure_takes_the_first_that_fits() {
+        use crate::metrics::METRICS;
+        let info = |key: &str| METRICS.iter().find(|m| m.key == key).unwrap();
+        let aw = info("weighted_rms_accel_m_s2");
+        let tyre = info("rms_tire_load_ratio");
+        // one road, normalized by passive: the description over passive's
+        let t = axis_titles(aw, 0, 1, Normalize::Passive);
+        assert_eq!(
+            t[0],
+            "ISO 2631-1 Wk-weighted RMS acceleration a_w / passive"
+        );
+        assert_eq!(t[1], "weighted_rms_accel_m_s2 / passive");
+        assert_eq!(t[2], t[1]);
+        assert_eq!(t[3], "Objective 1");
+        // several roads: the sum of the ratios, passive at N
+        let t = axis_titles(tyre, 1, 2, Normalize::Passive);
+        assert_eq!(
+            t[0],
+            "Sum over 2 roads of RMS dynamic tyre load ratio / passive"
+        );
+        assert_eq!(t[1], "Sum over 2 roads of rms_tire_load_ratio / passive");
+        assert_eq!(t[2], "rms_tire_load_ratio / passive");
+        assert_eq!(
+            passive_label(2, Normalize::Passive),
+            "passive (at 2: each axis sums 2 roads)"
+        );
+        assert_eq!(passive_label(1, Normalize::Passive), "passive");
+        // not normalized: the metric in its unit
+        let t = axis_titles(aw, 0, 1, Normalize::None);
+        assert_eq!(t[0], "ISO 2631-1 Wk-weighted RMS acceleration a_w (m/s^2)");
+        // the figure draws the first title that fits, per axis
+        let titles = [
+            axis_titles(aw, 0, 1, Normalize::Passive),
+            axis_titles(tyre, 1, 2, Normalize::Passive),
+        ];
+        let front = vec![vec![0.9, 0.8], vec![0.8, 1.0]];
+        let png = front_png(&titles, "passive", &front, &[1.0, 1.0], &[1.2, 1.1], 0, &[]).unwrap();
+        assert_eq!(&png[..4], b"\x89PNG");
+        for (k, t) in titles.iter().enumerate() {
+            let fits: Vec<bool> = t
+                .iter()
+                .map(|n| title_fits(&Axis::new(n.clone(), Unit::Dimensionless), 2, k))
+                .collect();
+            // the shortest always fits; a longer one only where it does
+            assert!(fits[3], "{t:?}");
+            let chosen = t.iter().zip(&fits).find(|(_, f)| **f).unwrap().0;
+            let axes = [
+                Axis::new(chosen.clone(), Unit::Dimensionless),
+                Axis::new("Objective 2", Unit::Dimensionless),
+            ];
+            let mut axes = axes;
+            if k == 1 {
+                axes.swap(0, 1);
+            }
+            let f = front_figure2(axes, &[[0.9, 0.8]], Vec::new(), &[]);
+            let svg = String::from_utf8(front2(&f, Format::Svg).unwrap()).unwrap();
+            assert!(svg.contains(chosen.as_str()), "{chosen}");
+        }
+        // a title that does not fit is an error of the figure, not a cut label
+        let long = Axis::new("x".repeat(200), Unit::Dimensionless);
+        assert!(!title_fits(&long, 2, 0));
+        let f = front_figure2(
+            [long, Axis::new("y", Unit::Dimensionless)],
+            &[[0.9, 0.8]],
+            Vec::new(),
+            &[],
+        );
+        assert!(front2(&f, Format::Svg).is_err());
     }
 
     #[test]

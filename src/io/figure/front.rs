@@ -152,6 +152,24 @@ impl<const N: usize> Front<'_, N> {
     }
 }
 
+/// Whether `axis`'s title fits objective `k` of a front figure of `n` objectives (2 or 3), so
+/// that a caller can pick a shorter title before drawing: with two objectives, the x title
+/// (`k = 0`) within 9/10 of the figure's width and the y title (`k = 1`) within 8/10 of the
+/// plot's height (the x axis's labels take the rest); with three, every title within 9/10 of
+/// its half-width cell (as [`front3`] checks). A title that does not fit is a
+/// [`FigureError::Data`] of [`front2`] / [`front3`].
+pub fn title_fits(axis: &Axis, n: usize, k: usize) -> bool {
+    // the font measures text only once registered (before, every box is empty)
+    draw::register_font();
+    let (tw, _) = draw::text_box(&axis.title(), super::style::LABEL_PT);
+    let room = match (n, k) {
+        (2, 0) => COLUMN_WIDTH_PX * 9 / 10,
+        (2, _) => PLOT2_HEIGHT_PX * 8 / 10,
+        _ => (COLUMN_WIDTH_PX / 2).min(GRID3_HEIGHT_PX / 2) * 9 / 10,
+    };
+    tw + 2 * draw::EDGE_PX <= room
+}
+
 impl Figure for Front<'_, 2> {
     fn size_px(&self) -> (u32, u32) {
         (
@@ -161,6 +179,19 @@ impl Figure for Front<'_, 2> {
     }
 
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), FigureError> {
+        // a title longer than its axis would be cut at the canvas edge
+        for (k, axis) in self.axes.iter().enumerate() {
+            if !title_fits(axis, 2, k) {
+                return Err(FigureError::Data {
+                    figure: "front2",
+                    problem: format!(
+                        "axis title `{}` is wider than the {} axis: shorten it",
+                        axis.title(),
+                        ["x", "y"][k]
+                    ),
+                });
+            }
+        }
         let entries = self.entries();
         let (legend, plot) = root.split_vertically(legend_height(&entries, COLUMN_WIDTH_PX));
         draw_legend(&legend, &entries, 0)?;
