@@ -250,6 +250,7 @@ fn write_tune(t: &TuneSettings, o: &mut String) {
         let _ = writeln!(o, "objectives = [{}]", names.join(", "));
     }
     let _ = writeln!(o, "archive = {}", d.archive_size);
+    let _ = writeln!(o, "optimizer = {}", string(d.pareto_optimizer.name()));
     let _ = writeln!(o, "\n[tune.bounds]");
     for (i, info) in GAINS.iter().filter(|g| g.tuned).enumerate() {
         let (lo, hi) = t.bounds[i];

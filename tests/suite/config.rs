@@ -917,7 +917,8 @@ fn assert_same_resolved(a: &Config, b: &Config, what: &str) {
 /// `Config::to_toml` writes every key back: the text reads to the same configuration, and
 /// writing that again gives the same text, for the built-in default, every file in `configs/`
 /// and documents that set the keys whose absence means something (duration, limit,
-/// evaluations, population, saturation, a model force loop, the ideal actuator, a CRG track).
+/// evaluations, population, saturation, a model force loop, the ideal actuator, a CRG track,
+/// a front by NSGA-II at a budget).
 #[test]
 fn a_configuration_written_back_reads_to_the_same_configuration() {
     let mut cases: Vec<(String, Config)> = vec![("built-in".into(), built_in(RoadKind::Bump))];
@@ -931,6 +932,7 @@ fn a_configuration_written_back_reads_to_the_same_configuration() {
         "[force_loop]\nkind = \"flow\"\nk_f = 321.5\nadapt = true\n[road]\nkind = \"random\"\n[road.random]\nclass = \"B\"\nseed = -3\n",
         "[tune]\noptimizer = \"de\"\nevaluations = 777\npopulation = 30\nlimit = 12\nseed = -1\nnormalize = \"none\"\nroads = [\"random\", \"bump\"]\n",
         "[tune.objective]\nweighted_rms_accel_m_s2 = 1.0\n[tune.constraints]\npeak_susp_defl_m = 0.08\n[tune.bounds]\nkp = { lo = 1e-6, hi = 0.1, scale = \"log\" }\nk_f = { lo = 20.0, hi = 900.0, scale = \"log\" }\n",
+        "[tune]\nevaluations = 900\npopulation = 24\n[tune.pareto]\nobjectives = [\"weighted_rms_accel_m_s2\", \"rms_tire_load_ratio\"]\noptimizer = \"nsga2\"\n",
         "[tune.pareto]\nobjectives = [\"weighted_rms_accel_m_s2\", \"rms_tire_load_ratio\"]\narchive = 17\n[tune.robust]\ndraws = 3\nspread = 0.15\naggregate = \"worst\"\nseed = 9\n",
     ] {
         cases.push((text.into(), config::from_str(text).unwrap()));
