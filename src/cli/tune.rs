@@ -125,7 +125,14 @@ pub fn run(args: &TuneArgs) -> anyhow::Result<()> {
     })?;
     let problem = tuning.problem();
     if !config.tune.design.pareto.is_empty() {
-        return pareto::run(args, &config, &base_gains, problem, &pool);
+        return pareto::run(
+            args,
+            &config,
+            &base_gains,
+            problem,
+            &pool,
+            (isa, started_at),
+        );
     }
 
     // SIGINT or SIGTERM ends the search after the current phase; the best so far is written.

@@ -185,7 +185,7 @@ fn no_text_of_any_figure_leaves_its_canvas() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
     let svg = ["--format", "svg"];
-    let runs: [&[&str]; 7] = [
+    let runs: [&[&str]; 8] = [
         &["simulate", "--road", "bump", "--out", "simulate"],
         &[
             "simulate",
@@ -199,6 +199,15 @@ fn no_text_of_any_figure_leaves_its_canvas() {
         ],
         &["compare", "--uncertainty", "2", "--out", "compare"],
         &["tune", "--colony", "8", "--cycles", "2", "--out", "tune"],
+        &[
+            "tune",
+            "--pareto",
+            "weighted_rms_accel_m_s2,rms_tire_load_ratio",
+            "--evaluations",
+            "60",
+            "--out",
+            "pareto",
+        ],
         &[
             "limit",
             "--points",
@@ -243,6 +252,7 @@ fn no_text_of_any_figure_leaves_its_canvas() {
         "compare-bars.svg",
         "compare-robust.svg",
         "convergence.svg",
+        "pareto.svg",
         "limit.svg",
         "response.svg",
         "fig06-membership.svg",
@@ -254,6 +264,6 @@ fn no_text_of_any_figure_leaves_its_canvas() {
             "{kind} not checked: {kinds:?}"
         );
     }
-    // 2 of simulate, 5 of compare, 1 each of tune, limit and response, 16 of figures
-    assert_eq!(figures, 26, "{kinds:?}");
+    // 2 of simulate, 5 of compare, 1 each of tune, the front, limit and response, 16 of figures
+    assert_eq!(figures, 27, "{kinds:?}");
 }

@@ -62,14 +62,26 @@ fn check_files(out: &Path) -> Table {
         })
         .collect();
     listed.sort();
-    let mut present: Vec<String> = std::fs::read_dir(out)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .filter(|n| n != "manifest.toml")
-        .collect();
+    let mut present = files_under(out, "");
+    present.retain(|n| n != "manifest.toml");
     present.sort();
     assert_eq!(listed, present, "the manifest of {}", out.display());
     m
+}
+
+/// The files under `dir`, `/`-separated paths relative to it (`prefix` their folder's).
+fn files_under(dir: &Path, prefix: &str) -> Vec<String> {
+    let mut names = Vec::new();
+    for e in std::fs::read_dir(dir).unwrap() {
+        let e = e.unwrap();
+        let name = format!("{prefix}{}", e.file_name().to_string_lossy());
+        if e.file_type().unwrap().is_dir() {
+            names.extend(files_under(&e.path(), &format!("{name}/")));
+        } else {
+            names.push(name);
+        }
+    }
+    names
 }
 
 fn seeds(m: &Table) -> Vec<(String, i64)> {
@@ -263,7 +275,29 @@ fn every_subcommand_records_its_folder_and_reruns_to_the_same_bits() {
     check_files(&d.join("figures"));
     run(d, &["limit", "--points", "3", "--out", "limit"], 0);
     check_files(&d.join("limit"));
-    for folder in ["tune", "compare", "response", "figures", "limit"] {
+    // a front: its gains files in pareto/ are recorded with their folder
+    run(
+        d,
+        &[
+            "tune",
+            "--pareto",
+            "weighted_rms_accel_m_s2,rms_tire_load_ratio",
+            "--evaluations",
+            "60",
+            "--out",
+            "front",
+        ],
+        0,
+    );
+    let m = check_files(&d.join("front"));
+    assert!(
+        m["files"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|f| f["path"].as_str() == Some("pareto/point-1.toml"))
+    );
+    for folder in ["tune", "compare", "response", "figures", "limit", "front"] {
         let again = format!("{folder}-again");
         let (stdout, _) = run(d, &["rerun", folder, "--out", &again], 0);
         assert!(

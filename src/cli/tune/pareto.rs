@@ -21,6 +21,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 use super::{InputError, Interrupted, RunFailed, TuneArgs, emit, h2_limit, note};
 use crate::analysis::H2Problem;
+use crate::batch::Isa;
 use crate::config::Config;
 use crate::control::gains::TUNED_NAMES;
 use crate::control::{ControllerKind, Gains};
@@ -71,6 +72,7 @@ pub(super) fn run(
     base_gains: &Gains,
     problem: &DesignProblem,
     pool: &rayon::ThreadPool,
+    record: (Isa, std::time::SystemTime),
 ) -> anyhow::Result<()> {
     let paper = Gains::paper();
     let (passive_a, paper_a) = pool.install(|| {
@@ -202,17 +204,20 @@ pub(super) fn run(
         .map(|(i, info)| axis_titles(info, i, roads.len(), config.tune.normalize))
         .collect();
     let passive_label = passive_label(roads.len(), config.tune.normalize);
-    let png = front_png(
-        &titles,
-        &passive_label,
-        &objectives,
-        &passive_a.objectives,
-        &paper_a.objectives,
-        knee_index,
-        &limit,
-    )
-    .map_err(|e| RunFailed(format!("pareto.png: {e}")))?;
-    written.push(atomic::write_bytes(&out.join("pareto.png"), &png)?);
+    for &format in args.format.formats() {
+        let name = format!("pareto.{}", format.extension());
+        let bytes = front_figure(
+            &titles,
+            &passive_label,
+            &objectives,
+            (&passive_a.objectives, &paper_a.objectives),
+            knee_index,
+            &limit,
+            format,
+        )
+        .map_err(|e| RunFailed(format!("{name}: {e}")))?;
+        written.push(atomic::write_bytes(&out.join(&name), &bytes)?);
+    }
 
     let dominate = |target: &[f64]| -> Vec<usize> {
         (0..objectives.len())
@@ -240,6 +245,16 @@ pub(super) fn run(
         })
         .collect();
 
+    let mut provenance = super::provenance(
+        args,
+        config,
+        base_gains,
+        record.0,
+        pool.current_num_threads(),
+        record.1,
+    )?;
+    let records = crate::cli::record(out, &mut provenance, &mut written)?;
+
     if args.common.json {
         let doc = serde_json::json!({
             "objectives": keys,
@@ -263,6 +278,7 @@ pub(super) fn run(
             // the H2 limit curve of pareto.png on its axes (null: not comparable, not drawn)
             "h2_limit": (!limit.is_empty()).then(|| limit.iter().map(|&(x, y)| [x, y]).collect::<Vec<_>>()),
             "files": written.iter().map(|p| p.display().to_string()).collect::<Vec<_>>(),
+            "provenance": crate::io::manifest::json(&provenance, &records),
         });
         emit(&(serde_json::to_string_pretty(&doc)? + "\n"))?;
     } else {
@@ -338,13 +354,12 @@ pub(super) fn run(
         }
         text.push_str("\nthe knee point next to passive and the paper's gains:");
         text.push_str(&crate::io::report::tune::summary_text(&knee_summary));
-        for path in &written[..written.len().min(3)] {
+        for path in written.iter().filter(|p| !p.starts_with(&dir)) {
             let _ = writeln!(text, "wrote {}", path.display());
         }
         let _ = writeln!(
             text,
-            "wrote {} and {} gains files in {}",
-            out.join("pareto.png").display(),
+            "wrote {} gains files in {}",
             candidates.len(),
             dir.display()
         );
@@ -563,15 +578,16 @@ pub(crate) fn passive_label(roads: usize, normalize: Normalize) -> String {
     }
 }
 
-/// The front figure: per axis the first of its `titles` ([`axis_titles`]) that fits.
-fn front_png(
+/// The front figure in `format`, passive's and the paper's points marked: per axis the first of its `titles` ([`axis_titles`]) that
+/// fits.
+fn front_figure(
     titles: &[[String; 4]],
     passive_label: &str,
     objectives: &[Vec<f64>],
-    passive: &[f64],
-    paper: &[f64],
+    (passive, paper): (&[f64], &[f64]),
     knee: usize,
     limit: &[(f64, f64)],
+    format: Format,
 ) -> Result<Vec<u8>, crate::io::figure::FigureError> {
     use plotters::style::RGBColor;
     let n = titles.len();
@@ -629,7 +645,7 @@ fn front_png(
                 .collect();
             front2(
                 &front_figure2([axis(0), axis(1)], &front, marks, limit),
-                Format::Png,
+                format,
             )
         } else {
             let front: Vec<[f64; 3]> = objectives.iter().map(|p| [p[0], p[1], p[2]]).collect();
@@ -650,7 +666,7 @@ fn front_png(
                     marks,
                     references: Vec::new(),
                 },
-                Format::Png,
+                format,
             )
         }
     };
@@ -721,7 +737,16 @@ mod tests {
             axis_titles(tyre, 1, 2, Normalize::Passive),
         ];
         let front = vec![vec![0.9, 0.8], vec![0.8, 1.0]];
-        let png = front_png(&titles, "passive", &front, &[1.0, 1.0], &[1.2, 1.1], 0, &[]).unwrap();
+        let png = front_figure(
+            &titles,
+            "passive",
+            &front,
+            (&[1.0, 1.0], &[1.2, 1.1]),
+            0,
+            &[],
+            Format::Png,
+        )
+        .unwrap();
         assert_eq!(&png[..4], b"\x89PNG");
         for (k, t) in titles.iter().enumerate() {
             let fits: Vec<bool> = t
