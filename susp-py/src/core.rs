@@ -843,6 +843,8 @@ pub struct RobustChunk {
     pub factors: Vec<f64>,
     /// One cell per road and controller, road-major.
     pub cells: Vec<RobustCell>,
+    /// The chunk's record, JSON text ([`provenance`]).
+    pub provenance: String,
 }
 
 /// Draws `start..stop` of the Monte Carlo sweep of `susp compare --uncertainty`, run for every
@@ -876,6 +878,7 @@ pub fn robust_chunk(
         robust_chunk_bytes(start, stop, cells),
     )
     .map_err(Failure::Memory)?;
+    let started = std::time::SystemTime::now();
     // The stream up to `stop` is generated and its head dropped: seven uniforms per draw,
     // a few milliseconds for a million draws, far less than one run.
     let draws = robust::draws(seed, stop, spread)
@@ -887,8 +890,9 @@ pub fn robust_chunk(
     let entrants: Vec<Entrant> = kinds.iter().map(|&k| Entrant::plain(k)).collect();
     // fstsmc with a gains file's loop gains, the others with the configuration's, as
     // `susp compare --gains --uncertainty` runs them
-    let sweep = on_pool(threads, || {
-        susp::comparison::sweep(
+    let options = susp::robust::RunOptions::default();
+    let (sweep, threads) = on_pool(threads, || {
+        let sweep = susp::comparison::sweep(
             &|e| setup.design_of(e),
             &scenarios,
             &entrants,
@@ -896,10 +900,22 @@ pub fn robust_chunk(
             &draws,
             spread,
             seed,
-            &Default::default(),
+            &options,
         )
-        .expect("never stopped")
+        .expect("never stopped");
+        (sweep, rayon::current_num_threads())
     })?;
+    let mut seeds = road_seeds(config, &road_kinds);
+    seeds.push(("uncertainty.seed".into(), seed));
+    let record = provenance(
+        "robust",
+        config,
+        &setup.gains,
+        seeds,
+        options.isa,
+        threads,
+        started,
+    );
     let cells = sweep.cells.into_iter().map(|(_, cell)| cell);
     let width = METRICS.len();
     Ok(RobustChunk {
@@ -919,6 +935,7 @@ pub fn robust_chunk(
                     .collect(),
             })
             .collect(),
+        provenance: record,
     })
 }
 

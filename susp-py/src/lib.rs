@@ -490,7 +490,8 @@ fn compare<'py>(
 }
 
 /// Draws `start..stop` of a robustness sweep; returns {"factors": (n, 7) array, "cells": [
-/// {"road", "controller", "finite": (n,) bool array, "metrics": (n, 18) array}]}.
+/// {"road", "controller", "finite": (n,) bool array, "metrics": (n, 18) array}],
+/// "provenance": the chunk's record as JSON}.
 #[pyfunction]
 #[pyo3(signature = (config, config_path, overrides, gains, roads, controllers, seed, spread, start, stop, threads))]
 #[allow(clippy::too_many_arguments)]
@@ -525,6 +526,7 @@ fn robust_chunk<'py>(
         cells.append(d)?;
     }
     out.set_item("cells", cells)?;
+    out.set_item("provenance", chunk.provenance)?;
     Ok(out)
 }
 

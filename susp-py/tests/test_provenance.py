@@ -44,3 +44,11 @@ def test_tune_and_compare_carry_their_record():
     frame = susp.compare("bump", "fstsmc", duration=0.5, as_frame=True)
     assert isinstance(frame, pd.DataFrame)
     assert frame.attrs["provenance"]["config"] == rows.provenance["config"]
+
+
+def test_a_robustness_sweep_records_its_seeds():
+    sweep = susp.robust(3, spread=0.1, seed=5, roads="random", duration=0.5, threads=1)
+    p = sweep.provenance
+    assert p["run"]["function"] == "susp.robust"
+    assert p["run"]["seeds"] == {"road.random.seed": 0, "uncertainty.seed": 5}
+    assert p["config"]["sim"]["duration"] == 0.5

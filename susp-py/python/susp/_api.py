@@ -495,6 +495,9 @@ class RobustResult:
         cells: one per road and controller, road-major.
         chunks: where each range of draws ran, ``(start, stop, worker address)``, for a sweep
             on a Dask cluster (``susp.dask.robust_sweep``); empty in process.
+        provenance: where the numbers came from, as for :class:`Run` (its seeds include
+            ``uncertainty.seed``); of a sweep on a cluster, the first chunk's record (its
+            ``run`` block: threads and times of that chunk).
     """
 
     draws: int
@@ -503,6 +506,7 @@ class RobustResult:
     factors: np.ndarray
     cells: list[RobustCell]
     chunks: tuple[tuple[int, int, str], ...] = ()
+    provenance: dict[str, Any] | None = None
 
     def cell(self, road: str, controller: str) -> RobustCell:
         """The cell of one road and controller."""
@@ -534,7 +538,8 @@ def _robust_result(
         cells.append(RobustCell(head["road"], head["controller"], finite, metrics, summary))
     if len(factors) != draws:
         raise RuntimeError(f"the chunks hold {len(factors)} draws, not {draws}")
-    return RobustResult(draws, spread, seed, factors, cells)
+    provenance = json.loads(chunks[0]["provenance"]) if chunks else None
+    return RobustResult(draws, spread, seed, factors, cells, provenance=provenance)
 
 
 def _robust_args(

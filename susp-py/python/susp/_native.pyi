@@ -71,7 +71,8 @@ def robust_chunk(
     threads: int,
 ) -> dict[str, Any]:
     """{"factors": (n, 7) array, "cells": [{"road", "controller", "finite": (n,) bool array,
-    "metrics": (n, len(METRICS)) array}]} for the draws start..stop of the sweep."""
+    "metrics": (n, len(METRICS)) array}], "provenance": JSON text} for the draws start..stop
+    of the sweep."""
 
 def robust_summary(
     finite: npt.NDArray[np.bool_], metrics: npt.NDArray[np.float64]
