@@ -185,7 +185,7 @@ fn no_text_of_any_figure_leaves_its_canvas() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
     let svg = ["--format", "svg"];
-    let runs: [&[&str]; 8] = [
+    let runs: [&[&str]; 9] = [
         &["simulate", "--road", "bump", "--out", "simulate"],
         &[
             "simulate",
@@ -207,6 +207,16 @@ fn no_text_of_any_figure_leaves_its_canvas() {
             "60",
             "--out",
             "pareto",
+        ],
+        // three objectives: the front drawn as its three pairwise projections
+        &[
+            "tune",
+            "--pareto",
+            "weighted_rms_accel_m_s2,rms_tire_load_ratio,peak_susp_defl_m",
+            "--evaluations",
+            "60",
+            "--out",
+            "pareto3",
         ],
         &[
             "limit",
@@ -264,6 +274,7 @@ fn no_text_of_any_figure_leaves_its_canvas() {
             "{kind} not checked: {kinds:?}"
         );
     }
-    // 2 of simulate, 5 of compare, 1 each of tune, the front, limit and response, 16 of figures
-    assert_eq!(figures, 27, "{kinds:?}");
+    // 2 of simulate, 5 of compare, 1 each of tune, the two fronts, limit and response, 16 of
+    // figures
+    assert_eq!(figures, 28, "{kinds:?}");
 }
