@@ -8,6 +8,7 @@
 use std::sync::atomic::AtomicBool;
 
 use super::evaluation::MultiEvaluation;
+use super::hypervolume::{self, HypervolumeError};
 use super::moabc::{self, MoabcError, MoabcRecord, MoabcResult, MoabcSettings};
 use super::nsga2::{self, Nsga2Error, Nsga2Settings};
 use super::problem::{Bounds, Problem};
@@ -49,6 +50,41 @@ impl FrontOptimizer {
             _ => None,
         }
     }
+}
+
+/// Objectives or a hypervolume reference point that no front optimizer can use.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ObjectivesError {
+    /// Not 2 or 3 objectives.
+    #[error("the problem has {0} objectives; 2 or 3 are supported")]
+    Count(usize),
+    /// Reference point of the wrong length.
+    #[error("reference has {len} entries but the problem has {objectives} objectives")]
+    Reference {
+        /// Length given.
+        len: usize,
+        /// Objectives of the problem.
+        objectives: usize,
+    },
+    /// A non-finite reference point.
+    #[error("{0}")]
+    Hypervolume(#[from] HypervolumeError),
+}
+
+/// Checks what every front optimizer needs: 2 or 3 objectives, and a reference point with one
+/// finite entry per objective (its finiteness checked by the hypervolume itself).
+pub fn check_objectives(objectives: usize, reference: &[f64]) -> Result<(), ObjectivesError> {
+    if !(2..=3).contains(&objectives) {
+        return Err(ObjectivesError::Count(objectives));
+    }
+    if reference.len() != objectives {
+        return Err(ObjectivesError::Reference {
+            len: reference.len(),
+            objectives,
+        });
+    }
+    hypervolume::hypervolume::<&[f64]>(&[], reference)?;
+    Ok(())
 }
 
 /// Why a front search could not start; the message names the setting, its value and the rule.

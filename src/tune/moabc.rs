@@ -82,8 +82,8 @@ use super::abc::neighbour::partner;
 use super::abc::{self, AbcError, Neighbour};
 use super::driver::{Cycles, run_cycles};
 use super::evaluation::{MultiEvaluation, pareto_dominates};
-use super::front::crowding_distances;
-use super::hypervolume::{self, HypervolumeError};
+use super::front::{ObjectivesError, check_objectives, crowding_distances};
+use super::hypervolume;
 use super::nsga2::non_dominated_sort;
 use super::problem::{Bounds, Problem, evaluate_points};
 use crate::rng::{self, SuspRng};
@@ -163,17 +163,7 @@ impl MoabcSettings {
         if self.archive_size < 2 {
             return Err(MoabcError::ArchiveSize(self.archive_size));
         }
-        if !(2..=3).contains(&objectives) {
-            return Err(MoabcError::Objectives(objectives));
-        }
-        if self.reference.len() != objectives {
-            return Err(MoabcError::Reference {
-                len: self.reference.len(),
-                objectives,
-            });
-        }
-        // the reference's finiteness is checked by the hypervolume itself
-        hypervolume::hypervolume::<&[f64]>(&[], &self.reference)?;
+        check_objectives(objectives, &self.reference)?;
         Ok(())
     }
 }
@@ -188,20 +178,9 @@ pub enum MoabcError {
     /// Archive too small.
     #[error("archive_size = {0} is too small: it must be >= 2")]
     ArchiveSize(usize),
-    /// Not 2 or 3 objectives.
-    #[error("the problem has {0} objectives; 2 or 3 are supported")]
-    Objectives(usize),
-    /// Reference point of the wrong length.
-    #[error("reference has {len} entries but the problem has {objectives} objectives")]
-    Reference {
-        /// Length given.
-        len: usize,
-        /// Objectives of the problem.
-        objectives: usize,
-    },
-    /// A non-finite reference point.
+    /// Objectives or a reference point no front optimizer can use.
     #[error("{0}")]
-    Hypervolume(#[from] HypervolumeError),
+    Objectives(#[from] ObjectivesError),
 }
 
 /// One archive member.
@@ -430,12 +409,7 @@ impl Hive {
         let sources = self.evals.len();
         let dim = self.dim;
         let archive_crowding = {
-            let objectives: Vec<&[f64]> = self
-                .archive
-                .points
-                .iter()
-                .map(|p| p.objectives.as_slice())
-                .collect();
+            let objectives: Vec<&[f64]> = self.archive.objectives();
             crowding_distances(&objectives)
         };
         let mut candidates = Vec::with_capacity(targets.len() * dim);
@@ -530,12 +504,7 @@ impl Hive {
     }
 
     fn record(&self, cycle: usize, reference: &[f64]) -> MoabcRecord {
-        let objectives: Vec<&[f64]> = self
-            .archive
-            .points
-            .iter()
-            .map(|p| p.objectives.as_slice())
-            .collect();
+        let objectives: Vec<&[f64]> = self.archive.objectives();
         let feasible = self.evals.iter().filter(|e| e.is_feasible()).count();
         MoabcRecord {
             cycle,
@@ -562,6 +531,14 @@ impl Archive {
         }
     }
 
+    /// The members' objective vectors, in archive order.
+    fn objectives(&self) -> Vec<&[f64]> {
+        self.points
+            .iter()
+            .map(|p| p.objectives.as_slice())
+            .collect()
+    }
+
     /// Inserts a feasible point unless a member dominates or equals it; drops the members it
     /// dominates; truncates by crowding distance.
     fn offer(&mut self, x: &[f64], objectives: &[f64]) {
@@ -579,11 +556,7 @@ impl Archive {
             objectives: objectives.to_vec(),
         });
         while self.points.len() > self.capacity {
-            let objectives: Vec<&[f64]> = self
-                .points
-                .iter()
-                .map(|p| p.objectives.as_slice())
-                .collect();
+            let objectives: Vec<&[f64]> = self.objectives();
             let distance = crowding_distances(&objectives);
             // the first member with the smallest distance (serial, deterministic)
             let worst = distance

@@ -61,7 +61,8 @@ use std::sync::atomic::AtomicBool;
 
 use super::driver::{Cycles, run_cycles};
 use super::evaluation::MultiEvaluation;
-use super::hypervolume::{self, HypervolumeError};
+use super::front::{ObjectivesError, check_objectives};
+use super::hypervolume;
 use super::moabc::{ArchivePoint, MoabcRecord, MoabcResult};
 use super::problem::{Bounds, BoundsError, Problem, evaluate_points};
 use crate::rng::{self, SuspRng};
@@ -142,16 +143,7 @@ impl Nsga2Settings {
                 return Err(Nsga2Error::Eta { name, value });
             }
         }
-        if !(2..=3).contains(&objectives) {
-            return Err(Nsga2Error::Objectives(objectives));
-        }
-        if self.reference.len() != objectives {
-            return Err(Nsga2Error::Reference {
-                len: self.reference.len(),
-                objectives,
-            });
-        }
-        hypervolume::hypervolume::<&[f64]>(&[], &self.reference)?;
+        check_objectives(objectives, &self.reference)?;
         Ok(())
     }
 }
@@ -188,20 +180,9 @@ pub enum Nsga2Error {
         /// Its value.
         value: f64,
     },
-    /// Not 2 or 3 objectives.
-    #[error("the problem has {0} objectives; 2 or 3 are supported")]
-    Objectives(usize),
-    /// Reference point of the wrong length.
-    #[error("reference has {len} entries but the problem has {objectives} objectives")]
-    Reference {
-        /// Length given.
-        len: usize,
-        /// Objectives of the problem.
-        objectives: usize,
-    },
-    /// A non-finite reference point.
+    /// Objectives or a reference point no front optimizer can use.
     #[error("{0}")]
-    Hypervolume(#[from] HypervolumeError),
+    Objectives(#[from] ObjectivesError),
     /// Unusable bounds.
     #[error("{0}")]
     Bounds(#[from] BoundsError),
