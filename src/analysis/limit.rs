@@ -223,6 +223,16 @@ pub(crate) fn least_under_bounds<T>(
     eval: impl Fn(f64, f64) -> Result<T, AnalysisError>,
     rms: impl Fn(&T) -> StationaryRms,
 ) -> Result<T, AnalysisError> {
+    least_under_bounds_in(bounds, (RHO_MIN, RHO_MAX), eval, rms)
+}
+
+/// [`least_under_bounds`] with the weights searched in `[rho_min, rho_max]`.
+pub(crate) fn least_under_bounds_in<T>(
+    bounds: &RmsBounds,
+    (rho_min, rho_max): (f64, f64),
+    eval: impl Fn(f64, f64) -> Result<T, AnalysisError>,
+    rms: impl Fn(&T) -> StationaryRms,
+) -> Result<T, AnalysisError> {
     for (name, value) in [
         ("tyre_load_ratio", bounds.tyre_load_ratio),
         ("deflection_m", bounds.deflection_m),
@@ -238,10 +248,10 @@ pub(crate) fn least_under_bounds<T>(
     // rho_tyre at which the tyre bound holds with equality, for this rho_defl
     let inner = |rho_defl: f64| -> Result<T, AnalysisError> {
         let over = |p: &T| rms(p).tyre_load_ratio > bounds.tyre_load_ratio;
-        bisect_ln_rho(|rho| eval(rho, rho_defl), over)
+        bisect_ln_rho((rho_min, rho_max), |rho| eval(rho, rho_defl), over)
     };
     let over_defl = |p: &T| rms(p).deflection_m > bounds.deflection_m;
-    let point = bisect_ln_rho(inner, over_defl)?;
+    let point = bisect_ln_rho((rho_min, rho_max), inner, over_defl)?;
     let r = rms(&point);
     let feasible = r.tyre_load_ratio <= bounds.tyre_load_ratio * (1.0 + 1e-6)
         && r.deflection_m <= bounds.deflection_m * (1.0 + 1e-6);
@@ -249,7 +259,7 @@ pub(crate) fn least_under_bounds<T>(
         return Err(AnalysisError::InfeasibleBounds {
             tyre_load_ratio: bounds.tyre_load_ratio,
             deflection_m: bounds.deflection_m,
-            rho_max: RHO_MAX,
+            rho_max,
         });
     }
     Ok(point)
@@ -259,18 +269,19 @@ pub(crate) fn least_under_bounds<T>(
 /// bisection in `ln rho` (`over` must turn false once as `rho` grows). Returns the design at
 /// `RHO_MIN` if it is within the bound already and at `RHO_MAX` if even that is over.
 fn bisect_ln_rho<T>(
+    (rho_min, rho_max): (f64, f64),
     design: impl Fn(f64) -> Result<T, AnalysisError>,
     over: impl Fn(&T) -> bool,
 ) -> Result<T, AnalysisError> {
-    let lo_point = design(RHO_MIN)?;
+    let lo_point = design(rho_min)?;
     if !over(&lo_point) {
         return Ok(lo_point);
     }
-    let mut hi_point = design(RHO_MAX)?;
+    let mut hi_point = design(rho_max)?;
     if over(&hi_point) {
         return Ok(hi_point);
     }
-    let (mut lo, mut hi) = (RHO_MIN.ln(), RHO_MAX.ln());
+    let (mut lo, mut hi) = (rho_min.ln(), rho_max.ln());
     while hi - lo > RHO_REL_TOL {
         let mid = 0.5 * (lo + hi);
         let p = design(mid.exp())?;

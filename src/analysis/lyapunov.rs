@@ -4,6 +4,14 @@
 //! (n = 4: a 16 x 16 system) one LU with partial pivoting is exact enough and simpler than
 //! Bartels-Stewart; one step of iterative refinement recovers the digits the LU loses to the
 //! spread of A's entries (1 to Kt/Mu = 3200 for the quarter car).
+//!
+//! Above [`KRONECKER_MAX_N`] states (the half car with its wheelbase delay: 8 + the Pade
+//! order) the Kronecker system of n^2 unknowns costs n^6 and a stable `A` is solved instead by
+//! the matrix sign function of `[[A, Q], [0, -A^T]]`, whose upper right block is `2 X`
+//! (Roberts 1971, Int. J. Control 32(4), 1980, section 5; Benner & Quintana-Orti 1999, Numer.
+//! Algorithms 20): Newton's iteration `A <- (A / c + c A^-1) / 2`,
+//! `Q <- (Q / c + c A^-1 Q A^-T) / 2` with the determinant scaling `c = |det A|^(1/n)`, n^3 a
+//! step, and one refinement step on the residual.
 
 use super::AnalysisError;
 use nalgebra::DMatrix;
@@ -18,6 +26,9 @@ use nalgebra::DMatrix;
 /// on the imaginary axis): then the solution is not unique.
 pub fn solve_lyapunov(a: &DMatrix<f64>, q: &DMatrix<f64>) -> Result<DMatrix<f64>, AnalysisError> {
     let n = a.nrows();
+    if n > KRONECKER_MAX_N && spectral_abscissa(a) < 0.0 {
+        return solve_stable_by_sign_function(a, q);
+    }
     assert!(
         a.is_square() && q.shape() == (n, n),
         "Lyapunov: A {:?} and Q {:?} must be n x n",
@@ -49,6 +60,53 @@ pub fn solve_lyapunov(a: &DMatrix<f64>, q: &DMatrix<f64>) -> Result<DMatrix<f64>
         return Err(singular());
     }
     let mut x = DMatrix::from_column_slice(n, n, x.as_slice());
+    if q.relative_eq(&q.transpose(), 0.0, 0.0) {
+        x = (&x + x.transpose()) * 0.5;
+    }
+    Ok(x)
+}
+
+/// Largest system solved in Kronecker form (the quarter car's 4 and the hydraulic car's 6
+/// states; their bits predate the sign-function method).
+pub const KRONECKER_MAX_N: usize = 6;
+
+/// Sign-function steps before giving up (quadratic convergence with scaling needs about 10).
+const MAX_SIGN_STEPS: usize = 100;
+
+/// `A X + X A^T + Q = 0` for a Hurwitz `A` by the matrix sign function (module doc), refined
+/// once on its residual.
+fn solve_stable_by_sign_function(
+    a: &DMatrix<f64>,
+    q: &DMatrix<f64>,
+) -> Result<DMatrix<f64>, AnalysisError> {
+    let once = |q: &DMatrix<f64>| -> Result<DMatrix<f64>, AnalysisError> {
+        let singular = || AnalysisError::SingularLyapunov {
+            spectral_abscissa: spectral_abscissa(a),
+        };
+        let n = a.nrows();
+        let (mut ak, mut qk) = (a.clone(), q.clone());
+        for _ in 0..MAX_SIGN_STEPS {
+            let lu = ak.clone().lu();
+            let ln_det: f64 = lu.u().diagonal().iter().map(|d| d.abs().ln()).sum();
+            let inv = lu.try_inverse().ok_or_else(singular)?;
+            let c = (ln_det / n as f64).exp();
+            let next_q = (&qk / c + &inv * &qk * inv.transpose() * c) * 0.5;
+            let next_a = (&ak / c + &inv * c) * 0.5;
+            let change = (&next_a - &ak).norm() / next_a.norm();
+            ak = next_a;
+            qk = next_q;
+            if !change.is_finite() {
+                return Err(singular());
+            }
+            if change < 1e-14 || (&ak + DMatrix::<f64>::identity(n, n)).norm() < 1e-13 {
+                return Ok(qk * 0.5);
+            }
+        }
+        Err(singular())
+    };
+    let x = once(q)?;
+    let residual = a * &x + &x * a.transpose() + q;
+    let mut x = x + once(&residual)?;
     if q.relative_eq(&q.transpose(), 0.0, 0.0) {
         x = (&x + x.transpose()) * 0.5;
     }
@@ -100,6 +158,42 @@ mod tests {
         assert!((x[(0, 0)] / (q / (4.0 * z * w.powi(3))) - 1.0).abs() < 1e-13);
         assert!((x[(1, 1)] / (q / (4.0 * z * w)) - 1.0).abs() < 1e-13);
         assert!(x[(0, 1)].abs() < 1e-15);
+    }
+
+    #[test]
+    fn the_sign_function_method_solves_what_the_kronecker_form_solves() {
+        // a stable 12-state system (a chain of damped oscillators coupled by springs)
+        let n = 12;
+        let a = DMatrix::from_fn(n, n, |i, j| {
+            let (bi, bj) = (i / 2, j / 2);
+            match (i % 2, j % 2) {
+                (0, 1) if bi == bj => 1.0,
+                (1, 0) if bi == bj => -(4.0 + bi as f64) * 10.0,
+                (1, 1) if bi == bj => -0.3 - 0.1 * bi as f64,
+                (1, 0) if bi.abs_diff(bj) == 1 => 3.0,
+                _ => 0.0,
+            }
+        });
+        let b = DMatrix::from_fn(n, 2, |i, j| ((i + 3 * j) % 5) as f64 - 2.0);
+        let q = &b * b.transpose();
+        let x = solve_stable_by_sign_function(&a, &q).unwrap();
+        let residual = &a * &x + &x * a.transpose() + &q;
+        assert!(
+            residual.norm() < 1e-12 * q.norm() * 1e3,
+            "{}",
+            residual.norm()
+        );
+        // the Kronecker form on the same system
+        let eye = DMatrix::<f64>::identity(n, n);
+        let kron = eye.kronecker(&a) + a.kronecker(&eye);
+        let v = kron
+            .lu()
+            .solve(&DMatrix::from_column_slice(n * n, 1, (-&q).as_slice()))
+            .unwrap();
+        let want = DMatrix::from_column_slice(n, n, v.as_slice());
+        assert!((&x - &want).norm() < 1e-9 * want.norm());
+        // and solve_lyapunov takes this path for n > 6
+        assert_eq!(solve_lyapunov(&a, &q).unwrap(), x);
     }
 
     #[test]

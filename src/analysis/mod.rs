@@ -14,8 +14,11 @@
 //!   RMS valve command.
 //! - [`preview`]: LQ preview control of the sampled car (the road `T` ahead known) and the H2
 //!   limit with preview.
+//! - [`car`]: the linear half and full car, their centralized LQR and frequency response, and
+//!   the half car's H2 limit with the wheelbase delay as a [`pade`] approximant.
 //! - [`response`]: the stepped-sine dwell (ramped sine road, settling, single-bin DFT).
 
+pub mod car;
 pub mod distance;
 pub mod fixed_damper;
 pub mod hydraulic;
@@ -23,6 +26,7 @@ pub mod limit;
 pub mod linear;
 pub mod lqr;
 pub mod lyapunov;
+pub mod pade;
 pub mod preview;
 pub mod response;
 pub mod riccati;

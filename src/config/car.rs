@@ -25,7 +25,8 @@ use toml::Table;
 use super::Config;
 use super::reader::{self, Problem, Rule, Section};
 use super::road::ProfileSettings;
-use crate::control::decentralized::Decentralized;
+use crate::control::car_lqr::CarLqr;
+use crate::control::decentralized::{CarController, Decentralized};
 use crate::control::{AnyController, ControllerDesign, ControllerKind, Gains};
 use crate::model::Vehicle;
 use crate::model::car::{Body, CarModel};
@@ -61,7 +62,13 @@ pub struct CarSettings {
     pub side: Side,
     /// How the random road's two tracks relate.
     pub tracks: Tracks,
+    /// `lqr` on the car: the centralized LQR of the whole car (`[controller] lqr =
+    /// "centralized"`, the default) or the quarter car's at every corner ("per-corner").
+    pub lqr_centralized: bool,
 }
+
+/// The values of `[controller] lqr`: the structure of `lqr` on the half and full car.
+pub const LQR_STRUCTURES: [&str; 2] = ["centralized", "per-corner"];
 
 impl Default for CarSettings {
     fn default() -> Self {
@@ -72,6 +79,7 @@ impl Default for CarSettings {
             rear: Vehicle::default(),
             active: [true, true],
             speed_m_s: None,
+            lqr_centralized: true,
             side: Side::Both,
             tracks: Tracks::Same,
         }
@@ -139,7 +147,9 @@ pub fn sprung_mass_problem(model: CarModel, ms: &toml::Value) -> Problem {
 }
 
 impl Config {
-    /// The decentralized controller of mode `kind` for `scenario`'s car: every corner's
+    /// The controller of mode `kind` for `scenario`'s car: `lqr` the centralized LQR of the
+    /// whole car ([`CarLqr`], designed on the scenario's car) unless `[controller] lqr =
+    /// "per-corner"`; every other mode (and the per-corner lqr) decentralized, every corner's
     /// designed with its own static sprung mass and corner vehicle, the rest of
     /// [`Self::controller_design`] shared.
     pub fn car_controller<const C: usize>(
@@ -147,29 +157,40 @@ impl Config {
         scenario: &CarScenario<C>,
         kind: ControllerKind,
         gains: &Gains,
-    ) -> Decentralized<f64, AnyController, C>
+    ) -> CarController<f64, C>
     where
         CarDynamics<f64, C>: CarPlant<C>,
         WheelTracks<C>: WheelRoad<[f64; C]>,
         [f64; C]: Default,
     {
         let design = self.controller_design();
-        let corners = std::array::from_fn(|c| {
+        let corner_design = |c: usize| {
             let vehicle = scenario.car.corners[c].vehicle;
-            let corner = ControllerDesign {
+            ControllerDesign {
                 sprung_mass_kg: vehicle.sprung_mass_kg,
                 nominal_vehicle: vehicle,
                 ..design
-            };
+            }
+        };
+        let any_active = scenario.car.corners.iter().any(|c| c.actuator.is_some());
+        if kind == ControllerKind::Lqr && self.car.lqr_centralized && any_active {
+            return CarController::Lqr(CarLqr::for_lanes(
+                scenario.dynamics(),
+                std::slice::from_ref(gains),
+                std::slice::from_ref(&scenario.car),
+                |c| vec![corner_design(c)],
+            ));
+        }
+        let corners = std::array::from_fn(|c| {
             // a passive axle's corners command nothing
             let kind = if scenario.car.corners[c].actuator.is_some() {
                 kind
             } else {
                 ControllerKind::Passive
             };
-            AnyController::new(kind, gains, &corner)
+            AnyController::new(kind, gains, &corner_design(c))
         });
-        Decentralized::new(scenario.dynamics(), corners)
+        CarController::Decentralized(Decentralized::new(scenario.dynamics(), corners))
     }
 
     /// The car of C corners of this configuration, with the actuator for an active

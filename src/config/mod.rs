@@ -523,6 +523,10 @@ pub fn from_table(doc: &Table) -> Result<Config, Vec<Problem>> {
             actuator_kind,
         ));
     }
+    // the car's lqr: one gain on the whole car, or the quarter car's at every corner
+    let lqr_centralized = s
+        .opt_choice("lqr", &car::LQR_STRUCTURES, &mut p)
+        .is_none_or(|n| n == car::LQR_STRUCTURES[0]);
     // the paper's controller, or the first semi-active one on the semi-active damper
     let controller = controller.unwrap_or(if actuator_kind == ActuatorKind::SemiActive {
         ControllerKind::Skyhook
@@ -619,6 +623,7 @@ pub fn from_table(doc: &Table) -> Result<Config, Vec<Problem>> {
             speed_m_s: car_speed_m_s,
             side,
             tracks,
+            lqr_centralized,
         },
         actuator,
         actuator_kind,

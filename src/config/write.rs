@@ -203,6 +203,10 @@ impl Config {
     fn write_control(&self, o: &mut String) {
         let _ = writeln!(o, "\n[controller]");
         let _ = writeln!(o, "kind = {}", string(self.controller.name()));
+        if self.car.model != crate::model::car::CarModel::Quarter {
+            let structure = super::car::LQR_STRUCTURES[usize::from(!self.car.lqr_centralized)];
+            let _ = writeln!(o, "lqr = {}", string(structure));
+        }
         let f = &self.force_loop;
         let _ = writeln!(o, "\n[{FORCE_LOOP}]");
         let _ = writeln!(o, "kind = {}", string(f.kind.name()));

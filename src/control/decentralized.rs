@@ -58,3 +58,49 @@ impl<L: Lane, S: States<L>, K: Controller<L>, const C: usize> Controller<L, S, [
         }
     }
 }
+
+/// The controller of a half or full car: one quarter-car controller per corner, or the
+/// centralized LQR of the whole car ([`super::car_lqr`]), dispatched without a virtual call.
+#[derive(Debug, Clone)]
+pub enum CarController<L, const C: usize> {
+    /// Every corner its own controller.
+    Decentralized(Decentralized<L, super::AnyController<L>, C>),
+    /// `lqr`: one gain on the whole car's state.
+    Lqr(super::car_lqr::CarLqr<L, C>),
+}
+
+impl<L: Lane, S: States<L>, const C: usize> Controller<L, S, [L; C], [L; C]>
+    for CarController<L, C>
+{
+    #[inline(always)]
+    fn update(&mut self, x: &S) -> Command<[L; C]> {
+        match self {
+            CarController::Decentralized(d) => d.update(x),
+            CarController::Lqr(l) => l.update(x),
+        }
+    }
+
+    #[inline(always)]
+    fn update_on_road(&mut self, x: &S, road_m: [L; C]) -> Command<[L; C]> {
+        match self {
+            CarController::Decentralized(d) => d.update_on_road(x, road_m),
+            CarController::Lqr(l) => l.update_on_road(x, road_m),
+        }
+    }
+
+    fn reset(&mut self) {
+        match self {
+            CarController::Decentralized(d) => Controller::<L, S, [L; C], [L; C]>::reset(d),
+            CarController::Lqr(l) => Controller::<L, S, [L; C], [L; C]>::reset(l),
+        }
+    }
+
+    fn park_lane(&mut self, lane: usize) {
+        match self {
+            CarController::Decentralized(d) => {
+                Controller::<L, S, [L; C], [L; C]>::park_lane(d, lane)
+            }
+            CarController::Lqr(l) => Controller::<L, S, [L; C], [L; C]>::park_lane(l, lane),
+        }
+    }
+}

@@ -5,6 +5,7 @@
 //! output over the RK4 stages until the next sample (zero-order hold), so the result depends on
 //! Ts and converges as dt shrinks at fixed Ts.
 
+pub mod car_lqr;
 pub mod decentralized;
 pub mod force_loop;
 pub mod fuzzy;

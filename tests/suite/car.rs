@@ -459,6 +459,10 @@ where
 /// every corner carries the paper's Ms and rides as its quarter car.
 const PAPER_BODY: &str = "[vehicle.body]\nm = 1160.0\na = 1.35\nb = 1.35\niyy = 2114.1\n";
 
+/// lqr as the quarter car's at every corner (the decoupling tests' lqr; the car's own is the
+/// centralized LQR of the whole car).
+const PER_CORNER_LQR: &str = "[controller]\nlqr = \"per-corner\"\n";
+
 fn close(a: f64, b: f64, what: &str) {
     assert!(
         (a - b).abs() <= 1e-9 * b.abs().max(1e-12),
@@ -479,7 +483,7 @@ fn the_default_half_car_is_two_of_the_papers_quarter_cars_under_every_controller
         ControllerKind::Pid,
     ] {
         let car = car_metrics::<2>(
-            &format!("[vehicle]\nmodel = \"half\"\n{PAPER_BODY}"),
+            &format!("[vehicle]\nmodel = \"half\"\n{PAPER_BODY}{PER_CORNER_LQR}"),
             RoadKind::Bump,
             kind,
         );
@@ -509,7 +513,7 @@ fn the_default_half_car_is_two_of_the_papers_quarter_cars_under_every_controller
 fn on_the_ideal_actuator_the_half_cars_rear_corner_is_the_quarter_car_a_wheelbase_later() {
     let ideal = "[actuator]\nkind = \"ideal\"\n";
     let car = car_metrics::<2>(
-        &format!("[vehicle]\nmodel = \"half\"\n{PAPER_BODY}{ideal}"),
+        &format!("[vehicle]\nmodel = \"half\"\n{PAPER_BODY}{ideal}{PER_CORNER_LQR}"),
         RoadKind::Bump,
         ControllerKind::Lqr,
     );
@@ -527,7 +531,9 @@ fn the_default_full_car_on_one_road_is_four_quarter_cars_and_has_no_roll() {
         (RoadKind::Bump, ControllerKind::Fstsmc),
         (RoadKind::Random, ControllerKind::Lqr),
     ] {
-        let text = format!("[vehicle]\nmodel = \"full\"\n{PAPER_BODY}[sim]\nduration = 2.0\n");
+        let text = format!(
+            "[vehicle]\nmodel = \"full\"\n{PAPER_BODY}{PER_CORNER_LQR}[sim]\nduration = 2.0\n"
+        );
         let car = car_metrics::<4>(&text, road, kind);
         let quarter = quarter_metrics("[sim]\nduration = 2.0\n", road, kind);
         let c = car.car.unwrap();
@@ -948,4 +954,97 @@ fn four_full_cars_in_simd_lanes_give_each_lanes_scalar_bits() {
             assert_ne!(x[0].get(i), x[0].get(0));
         }
     }
+}
+
+#[test]
+fn the_centralized_lqr_on_ideal_actuators_gives_the_linear_models_stationary_rms() {
+    // the half car under the centralized lqr on the ideal actuators, 200 s of the random road
+    // (w = 2, 20 m/s), against the stationary RMS values the linear model predicts for that
+    // gain with the wheelbase delay as its order-10 Pade approximant (which ignores the
+    // road's band, under 1 % on these values but 3 % on the tyre load: analysis::limit).
+    // Measured: seat 0.5409 against 0.5476 predicted, pitch 1.156 against 1.180, tyres 0.1470
+    // and 0.1465 against 0.1522 and 0.1517, deflections within 2.5 %
+    use susp::analysis::car::{CarLqrWeights, HalfCarH2};
+    let text = "[vehicle]\nmodel = \"half\"\n[actuator]\nkind = \"ideal\"\n[controller]\nkind = \"lqr\"\n[sim]\nduration = 200.0\n";
+    let config = config::from_str(text).unwrap();
+    let m = car_metrics::<2>(text, RoadKind::Random, ControllerKind::Lqr);
+    let c = m.car.unwrap();
+    let car = config.car::<2>(ControllerKind::Lqr);
+    let h = HalfCarH2::new(&car, &config.random, 10).unwrap();
+    let g = &config.gains;
+    let lqr = h
+        .lqr(&CarLqrWeights::new(g.lqr_rho_tyre, g.lqr_rho_defl, 2))
+        .unwrap()
+        .rms;
+    let passive = h.passive().unwrap();
+    eprintln!(
+        "measured seat {} pitch {} tyres {:?} defl {:?}",
+        m.rms_body_accel_m_s2, c.rms_pitch_accel_rad_s2, c.rms_tire_load_ratio, c.rms_susp_defl_m
+    );
+    eprintln!("predicted {lqr:?}\npassive {passive:?}");
+    let near = |got: f64, want: f64, tol: f64, what: &str| {
+        assert!(
+            (got / want - 1.0).abs() < tol,
+            "{what}: measured {got} predicted {want}"
+        );
+    };
+    near(m.rms_body_accel_m_s2, lqr.seat_accel_m_s2, 0.05, "seat");
+    near(
+        c.rms_pitch_accel_rad_s2,
+        lqr.pitch_accel_rad_s2,
+        0.05,
+        "pitch",
+    );
+    for i in 0..2 {
+        near(
+            c.rms_tire_load_ratio[i],
+            lqr.tyre_load_ratio[i],
+            0.06,
+            "tyre",
+        );
+        near(
+            c.rms_susp_defl_m[i],
+            lqr.deflection_m[i],
+            0.05,
+            "deflection",
+        );
+    }
+    // at the quarter car's weights (17, 42) the whole car's LQR buys road holding: both tyres'
+    // loads 15 % below passive's, the seat 6 % lower, the pitch 25 % higher
+    for i in 0..2 {
+        assert!(c.rms_tire_load_ratio[i] < 0.9 * passive.tyre_load_ratio[i]);
+    }
+    assert!(m.rms_body_accel_m_s2 < passive.seat_accel_m_s2);
+}
+
+#[test]
+fn the_centralized_lqr_is_one_gain_on_the_whole_car_and_per_corner_is_the_quarter_cars() {
+    // on the decoupled paper body the per-corner lqr is the quarter car at the front (above);
+    // the centralized one differs from it (its cost weighs the seat, pitch and roll), runs
+    // every corner, and a passive rear axle gets no force
+    let base = format!("[vehicle]\nmodel = \"half\"\n{PAPER_BODY}");
+    let central = car_metrics::<2>(&base, RoadKind::Bump, ControllerKind::Lqr);
+    let corners = car_metrics::<2>(
+        &format!("{base}{PER_CORNER_LQR}"),
+        RoadKind::Bump,
+        ControllerKind::Lqr,
+    );
+    assert_ne!(central, corners);
+    let rear_passive = format!("{base}[vehicle.rear]\nactive = false\n");
+    let m = car_metrics::<2>(&rear_passive, RoadKind::Bump, ControllerKind::Lqr);
+    assert_ne!(m, central);
+    assert!(m.car.unwrap().vibration_total_m_s2.is_finite());
+    // (through the paper's relay-like PID force loop lqr is worse than passive here, as on
+    // the quarter car: its vibration total is 0.76 against passive's 0.38)
+    // the key is written back and read again
+    let config = config::from_str(&format!("{base}{PER_CORNER_LQR}")).unwrap();
+    assert!(!config.car.lqr_centralized);
+    let again = config::from_str(&config.to_toml()).unwrap();
+    assert!(!again.car.lqr_centralized);
+    let bad = config::from_str(&format!("{base}[controller]\nlqr = \"both\"\n")).unwrap_err();
+    let text = bad.to_string();
+    assert!(
+        text.contains("controller.lqr") && text.contains("per-corner"),
+        "{text}"
+    );
 }

@@ -132,6 +132,7 @@ fn may_be_unset(path: &str, road: RoadKind) -> bool {
             | "preview.spacing_m"
             // the half and full car's (configs/full-car.toml and half-car.toml spell them out)
             | "vehicle.speed"
+            | "controller.lqr"
             | "vehicle.body"
             | "vehicle.front"
             | "vehicle.rear"
