@@ -15,6 +15,7 @@ use crate::batch::{Isa, LaneSpec, run_batch_on};
 use crate::control::{AnyController, ControllerDesign, ControllerKind, Gains};
 use crate::metrics::Metrics;
 use crate::metrics::{METRICS, MetricInfo};
+use crate::model::car::{Body, Car};
 use crate::model::{Actuator, QuarterCar, Vehicle};
 use crate::road::RoadKind;
 use crate::scenario::Scenario;
@@ -426,6 +427,110 @@ pub fn quantiles(values: &[f64]) -> Quantiles {
         median: percentile_sorted(&sorted, 0.5),
         p95: percentile_sorted(&sorted, 0.95),
     }
+}
+
+/// The body's uncertain parameters of a half or full car, in the order of
+/// [`CarDraw::body`]: its mass M, pitch inertia Iyy, roll inertia Ixx and the centre of mass's
+/// place along the wheelbase (`com`, see [`CarDraw::apply_to_car`]).
+pub const BODY_UNCERTAIN_NAMES: [&str; 4] = ["m", "iyy", "ixx", "com"];
+
+/// One Monte Carlo draw of a half or full car: the body's multipliers and one quarter-car
+/// [`Draw`] per corner, drawn independently.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CarDraw<const C: usize> {
+    /// Multipliers of M, Iyy, Ixx and of the centre-of-mass shift, in the order of
+    /// [`BODY_UNCERTAIN_NAMES`], each in `[1 - spread, 1 + spread)`.
+    pub body: [f64; 4],
+    /// Each corner's draw, in the car's corner order. Its Ms factor is not read: a corner's
+    /// sprung mass is its static share of the (drawn) body.
+    pub corners: [Draw; C],
+}
+
+impl<const C: usize> CarDraw<C> {
+    /// The nominal car (every multiplier 1).
+    pub fn nominal() -> Self {
+        Self {
+            body: [1.0; 4],
+            corners: [Draw::nominal(); C],
+        }
+    }
+
+    /// The car perturbed by this draw: M, Iyy and Ixx times their factors; the centre of mass
+    /// moved along the wheelbase by `(f_com - 1) min(a, b)` towards the rear (a grows, b
+    /// shrinks by as much, a + b kept), so that both stay above `(1 - spread) min(a, b) > 0`;
+    /// every corner's spring, damper, tyre and actuator by its own draw ([`Draw::apply`]),
+    /// its sprung mass the static share of the perturbed body ([`Car::new`]). The seat keeps
+    /// its place relative to the centre of mass.
+    pub fn apply_to_car(&self, car: &Car<C>) -> Car<C> {
+        let [m, iyy, ixx, com] = self.body;
+        let b = car.body;
+        let shift_m = (com - 1.0) * b.front_axle_m.min(b.rear_axle_m);
+        let body = Body {
+            mass_kg: b.mass_kg * m,
+            pitch_inertia_kg_m2: b.pitch_inertia_kg_m2 * iyy,
+            roll_inertia_kg_m2: b.roll_inertia_kg_m2 * ixx,
+            front_axle_m: b.front_axle_m + shift_m,
+            rear_axle_m: b.rear_axle_m - shift_m,
+            ..b
+        };
+        let mut vehicles = [Vehicle::default(); C];
+        let mut actuators = [None; C];
+        for (c, corner) in car.corners.iter().enumerate() {
+            let (vehicle, actuator) =
+                self.corners[c].apply(&corner.vehicle, &corner.actuator.unwrap_or_default());
+            vehicles[c] = vehicle;
+            actuators[c] = corner.actuator.map(|_| actuator);
+        }
+        Car::with_actuators(body, vehicles, actuators)
+    }
+}
+
+/// `n` draws of a car of C corners, generated serially from [`crate::rng::seeded`]`(seed)`:
+/// per draw the body's four uniforms (in the order of [`BODY_UNCERTAIN_NAMES`]), then each
+/// corner's seven (in the order of [`UNCERTAIN_NAMES`]), every one in `[1 - spread, 1 +
+/// spread)`. With `damper` (the semi-active damper) each corner's c_min, c_max and time
+/// constant are drawn too, from stream 1 of the same seed, three per corner and draw, so the
+/// other factors keep their bits.
+pub fn car_draws<const C: usize>(
+    seed: u64,
+    n: usize,
+    spread: f64,
+    damper: bool,
+) -> Result<Vec<CarDraw<C>>, SpreadError> {
+    if !(0.0..=MAX_SPREAD).contains(&spread) {
+        return Err(SpreadError(spread));
+    }
+    let mut rng = crate::rng::seeded(seed);
+    let uniform =
+        |rng: &mut crate::rng::SuspRng| crate::rng::uniform(rng, 1.0 - spread, 1.0 + spread);
+    let mut out: Vec<CarDraw<C>> = (0..n)
+        .map(|_| {
+            let mut d = CarDraw::nominal();
+            for f in &mut d.body {
+                *f = uniform(&mut rng);
+            }
+            for corner in &mut d.corners {
+                for f in &mut corner.factors {
+                    *f = uniform(&mut rng);
+                }
+            }
+            d
+        })
+        .collect();
+    if damper {
+        let mut rng = crate::rng::seeded(seed);
+        rng.set_stream(1);
+        for d in &mut out {
+            for corner in &mut d.corners {
+                let mut f = [1.0; 3];
+                for x in &mut f {
+                    *x = uniform(&mut rng);
+                }
+                corner.damper = Some(f);
+            }
+        }
+    }
+    Ok(out)
 }
 
 #[cfg(test)]

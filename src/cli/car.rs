@@ -13,6 +13,7 @@ use rayon::prelude::*;
 use super::output::{emit, note};
 use super::{InputError, RunFailed};
 use crate::config::Config;
+use crate::config::car::AxleGains;
 use crate::control::{ControllerKind, Gains};
 use crate::files::atomic;
 use crate::io::csv_out::{CarCsv, format_number};
@@ -110,7 +111,11 @@ where
             .with_context(|| format!("cannot write `{}`", path.display()))?;
         let mut trace =
             CarTraceObserver::new(scenario.dynamics(), scenario.timing.steps(), TRACE_POINTS);
-        let mut controller = config.car_controller(&scenario, kind, gains);
+        let axles = AxleGains {
+            front: *gains,
+            rear: config.car.rear_gains.unwrap_or(*gains),
+        };
+        let mut controller = config.car_controller_axles(&scenario, kind, &axles);
         match scenario.run(&mut controller, &mut (&mut csv, &mut trace)) {
             Ok(metrics) => {
                 written.push(
@@ -231,19 +236,21 @@ fn metrics_json(m: &Metrics, rows: &[&MetricInfo]) -> serde_json::Value {
     )
 }
 
-/// `susp compare` on the half or full car: every controller on every road against passive.
+/// `susp compare` on the half or full car: every controller on every road against passive,
+/// and with `sweep` the Monte Carlo sweep of `--uncertainty` ([`car_sweep`]).
 pub fn compare(
     config: &Config,
     kinds: &[ControllerKind],
     roads: &[RoadKind],
-    gains_of: &(dyn Fn(ControllerKind) -> Gains + Sync),
+    gains_of: &(dyn Fn(ControllerKind) -> AxleGains + Sync),
+    sweep: Option<SweepArgs>,
     out: &Path,
     json: bool,
 ) -> anyhow::Result<()> {
     check_supported(config, "compare")?;
     match config.car.model {
-        CarModel::Half => compare_on::<2>(config, kinds, roads, gains_of, out, json),
-        CarModel::Full => compare_on::<4>(config, kinds, roads, gains_of, out, json),
+        CarModel::Half => compare_on::<2>(config, kinds, roads, gains_of, sweep, out, json),
+        CarModel::Full => compare_on::<4>(config, kinds, roads, gains_of, sweep, out, json),
         CarModel::Quarter => unreachable!("the quarter car runs in `compare`"),
     }
 }
@@ -259,7 +266,8 @@ fn compare_on<const C: usize>(
     config: &Config,
     kinds: &[ControllerKind],
     roads: &[RoadKind],
-    gains_of: &(dyn Fn(ControllerKind) -> Gains + Sync),
+    gains_of: &(dyn Fn(ControllerKind) -> AxleGains + Sync),
+    sweep: Option<SweepArgs>,
     out: &Path,
     json: bool,
 ) -> anyhow::Result<()>
@@ -285,7 +293,7 @@ where
         .par_iter()
         .map(|&(r, kind)| {
             let scenario: CarScenario<C> = config.car_scenario(roads[r], tracks[r].clone(), kind);
-            let mut controller = config.car_controller(&scenario, kind, &gains_of(kind));
+            let mut controller = config.car_controller_axles(&scenario, kind, &gains_of(kind));
             CarCell {
                 road: roads[r],
                 kind,
@@ -300,7 +308,37 @@ where
         atomic::write_bytes(&out.join("compare.csv"), csv.as_bytes())
             .with_context(|| format!("cannot write `{}`", out.join("compare.csv").display()))?,
     );
-    let md = compare_markdown(config, roads, kinds, &cells, &rows, &tracks);
+    let robust = match sweep {
+        Some(args) => {
+            let draws = crate::robust::car_draws::<C>(
+                args.seed,
+                args.draws,
+                args.spread,
+                config.actuator_kind == crate::model::ActuatorKind::SemiActive,
+            )
+            .map_err(|e| InputError(format!("--spread: {e}")))?;
+            note!(
+                "robustness: {} cars within ±{}% of nominal (seed {}), {} runs",
+                draws.len(),
+                100.0 * args.spread,
+                args.seed,
+                draws.len() * kinds.len() * roads.len()
+            );
+            Some(car_sweep(config, kinds, roads, &tracks, gains_of, &draws))
+        }
+        None => None,
+    };
+    let mut md = compare_markdown(config, roads, kinds, &cells, &rows, &tracks);
+    if let (Some(robust), Some(args)) = (&robust, sweep) {
+        written.push(
+            atomic::write_bytes(
+                &out.join("robust.csv"),
+                robust_csv(robust, &rows).as_bytes(),
+            )
+            .with_context(|| format!("cannot write `{}`", out.join("robust.csv").display()))?,
+        );
+        md.push_str(&robust_markdown::<C>(config, roads, kinds, robust, args));
+    }
     written.push(
         atomic::write_bytes(&out.join("compare.md"), md.as_bytes())
             .with_context(|| format!("cannot write `{}`", out.join("compare.md").display()))?,
@@ -325,6 +363,7 @@ where
                 "metrics": c.outcome.as_ref().ok().map(|m| metrics_json(m, &rows)),
                 "diverged": c.outcome.as_ref().err().map(|d| d.to_string()),
             })).collect::<Vec<_>>(),
+            "robustness": robust.as_ref().map(|cells| robust_json(cells, &rows)),
             "files": written.iter().map(|p| p.display().to_string()).collect::<Vec<_>>(),
         });
         for path in &written {
@@ -440,4 +479,214 @@ fn compare_markdown<const C: usize>(
         ));
     }
     md
+}
+
+/// The Monte Carlo sweep of `compare --uncertainty N` on a car: `draws` cars, within
+/// `± spread` of nominal, from `seed` ([`crate::robust::car_draws`]).
+#[derive(Debug, Clone, Copy)]
+pub struct SweepArgs {
+    /// Number of drawn cars.
+    pub draws: usize,
+    /// Relative spread of every drawn parameter.
+    pub spread: f64,
+    /// Seed of the draws.
+    pub seed: u64,
+}
+
+/// One controller on one road of a car's sweep: per draw its metrics, `None` when it diverged.
+#[derive(Debug, Clone)]
+pub struct CarRobustCell {
+    /// The road.
+    pub road: RoadKind,
+    /// The controller.
+    pub kind: ControllerKind,
+    /// Per draw, in draw order.
+    pub runs: Vec<Option<Metrics>>,
+}
+
+impl CarRobustCell {
+    /// The fraction of the draws whose run stayed finite.
+    fn finite_fraction(&self) -> f64 {
+        self.runs.iter().flatten().count() as f64 / self.runs.len().max(1) as f64
+    }
+
+    /// The 5th, 50th and 95th percentile of `info` over the finite runs.
+    fn quantiles(&self, info: &MetricInfo) -> crate::robust::Quantiles {
+        let values: Vec<f64> = self.runs.iter().flatten().map(|m| (info.get)(m)).collect();
+        crate::robust::quantiles(&values)
+    }
+}
+
+/// Every controller on every road on every drawn car, in parallel on the current rayon pool
+/// (collected in order: the same bits on any number of threads); road-major cells, each with
+/// its runs in draw order. Every controller and road runs on the same cars (common random
+/// numbers). Each corner's controller keeps the nominal car's design (its static sprung mass
+/// and corner vehicle), as the quarter car's keeps the nominal Ms; it reads its corner's states
+/// on the drawn car.
+fn car_sweep<const C: usize>(
+    config: &Config,
+    kinds: &[ControllerKind],
+    roads: &[RoadKind],
+    tracks: &[WheelTracks<C>],
+    gains_of: &(dyn Fn(ControllerKind) -> AxleGains + Sync),
+    draws: &[crate::robust::CarDraw<C>],
+) -> Vec<CarRobustCell>
+where
+    CarDynamics<f64, C>: CarPlant<C>,
+    WheelTracks<C>: crate::road::WheelRoad<[f64; C]>,
+    [f64; C]: Default,
+{
+    let design = config.controller_design();
+    let places = crate::model::car::CornerPlace::of::<C>();
+    let jobs: Vec<(usize, usize, usize)> = (0..roads.len())
+        .flat_map(|r| (0..kinds.len()).flat_map(move |k| (0..draws.len()).map(move |d| (r, k, d))))
+        .collect();
+    let runs: Vec<Option<Metrics>> = jobs
+        .par_iter()
+        .map(|&(r, k, d)| {
+            let kind = kinds[k];
+            let nominal: CarScenario<C> = config.car_scenario(roads[r], tracks[r].clone(), kind);
+            let perturbed = CarScenario {
+                car: draws[d].apply_to_car(&nominal.car),
+                ..nominal.clone()
+            };
+            let gains = gains_of(kind);
+            let axle = |c: usize| {
+                if places[c].front {
+                    &gains.front
+                } else {
+                    &gains.rear
+                }
+            };
+            let mut controller = crate::control::decentralized::for_car(
+                &nominal.car,
+                perturbed.dynamics(),
+                kind,
+                std::array::from_fn(axle),
+                [&design.force_loop; C],
+                &design,
+            );
+            perturbed.run(&mut controller, &mut Nothing).ok()
+        })
+        .collect();
+    let mut runs = runs.into_iter();
+    let mut cells = Vec::new();
+    for &road in roads {
+        for &kind in kinds {
+            cells.push(CarRobustCell {
+                road,
+                kind,
+                runs: runs.by_ref().take(draws.len()).collect(),
+            });
+        }
+    }
+    cells
+}
+
+/// `robust.csv` of a car: per road and controller the runs, the finite fraction and every
+/// row's 5th, 50th and 95th percentile (empty where no run stayed finite).
+fn robust_csv(cells: &[CarRobustCell], rows: &[&MetricInfo]) -> String {
+    let mut text = String::from("road,controller,runs,finite_fraction");
+    for info in rows {
+        text.push_str(&format!(",{k}_p5,{k}_median,{k}_p95", k = info.key));
+    }
+    text.push('\n');
+    for c in cells {
+        text.push_str(&format!("{},{},{},", c.road, c.kind, c.runs.len()));
+        format_number(&mut text, c.finite_fraction());
+        for info in rows {
+            let q = c.quantiles(info);
+            for v in [q.p5, q.median, q.p95] {
+                text.push(',');
+                if v.is_finite() {
+                    format_number(&mut text, v);
+                }
+            }
+        }
+        text.push('\n');
+    }
+    text
+}
+
+/// The rows of a car's robustness table in compare.md: the seat's a_v, the roll acceleration
+/// (full car), the worst corner's RMS tyre load ratio and peak deflection.
+const ROBUST_ROWS: [&str; 4] = [
+    "vibration_total_m_s2",
+    "rms_roll_accel_rad_s2",
+    "rms_tire_load_ratio",
+    "peak_susp_defl_m",
+];
+
+/// The robustness section of a car's compare.md.
+fn robust_markdown<const C: usize>(
+    config: &Config,
+    roads: &[RoadKind],
+    kinds: &[ControllerKind],
+    cells: &[CarRobustCell],
+    args: SweepArgs,
+) -> String {
+    let model = config.car.model;
+    let corner = crate::robust::UNCERTAIN_NAMES[1..].join(", ");
+    let mut md = format!(
+        "\n## Robustness to plant uncertainty\n\n{} cars, each drawn uniform within ±{}% of nominal (seed {}): the body's mass, pitch and roll inertia and its centre of mass (moved along the wheelbase by up to ±{}% of the shorter of a and b, a + b kept), and every corner's {corner} independently (its sprung mass is its static share of the drawn body); the same cars for every controller and road. Each corner's controller keeps the nominal car's design. Cells: median [5th, 95th percentile] over the runs that stayed finite; every row is in robust.csv.\n",
+        args.draws,
+        100.0 * args.spread,
+        args.seed,
+        100.0 * args.spread,
+    );
+    let shown: Vec<&MetricInfo> = ROBUST_ROWS
+        .iter()
+        .filter_map(|k| crate::metrics::car::info(model, k))
+        .collect();
+    for &road in roads {
+        md.push_str(&format!(
+            "\n### {road} road\n\n| controller | finite runs |"
+        ));
+        for info in &shown {
+            md.push_str(&format!(" {} |", info.key));
+        }
+        md.push_str("\n|---|---:|");
+        md.push_str(&"---:|".repeat(shown.len()));
+        md.push('\n');
+        for &kind in kinds {
+            let Some(c) = cells.iter().find(|c| c.road == road && c.kind == kind) else {
+                continue;
+            };
+            md.push_str(&format!("| {kind} | {:.0}% |", 100.0 * c.finite_fraction()));
+            for info in &shown {
+                let q = c.quantiles(info);
+                let text = if q.median.is_finite() {
+                    format!(
+                        "{} [{}, {}]",
+                        fmt_num(q.median),
+                        fmt_num(q.p5),
+                        fmt_num(q.p95)
+                    )
+                } else {
+                    "-".into()
+                };
+                md.push_str(&format!(" {text} |"));
+            }
+            md.push('\n');
+        }
+    }
+    md
+}
+
+/// The sweep's quantiles per cell and row, for the JSON.
+fn robust_json(cells: &[CarRobustCell], rows: &[&MetricInfo]) -> serde_json::Value {
+    serde_json::Value::Array(
+        cells
+            .iter()
+            .map(|c| {
+                serde_json::json!({
+                    "road": c.road.name(),
+                    "controller": c.kind.name(),
+                    "runs": c.runs.len(),
+                    "finite_fraction": c.finite_fraction(),
+                    "metrics": rows.iter().map(|info| (info.key.to_string(), serde_json::json!(c.quantiles(info)))).collect::<serde_json::Map<_, _>>(),
+                })
+            })
+            .collect(),
+    )
 }

@@ -14,9 +14,7 @@ use anyhow::Context;
 use clap::Args;
 
 use super::output::{emit, note};
-use super::{
-    CommonArgs, InputError, Overrides, RunFailed, load_config_with_tuned_loop, prepare_out_dir,
-};
+use super::{CommonArgs, InputError, Overrides, RunFailed, prepare_out_dir};
 use crate::comparison::{self, Cell, Comparison, Entrant};
 use crate::control::force_loop::ForceLoopKind;
 use crate::control::{ControllerDesign, ControllerKind, Gains};
@@ -91,8 +89,8 @@ pub fn run(args: &CompareArgs) -> anyhow::Result<()> {
         actuator: args.actuator.clone(),
         ..Overrides::default()
     };
-    let (config, file_gains, tuned_loop) =
-        load_config_with_tuned_loop(&args.common, overrides, args.gains.as_deref())?;
+    let (config, file_gains, tuned_loop, file_rear) =
+        super::load_config_with_axles(&args.common, overrides, args.gains.as_deref())?;
     let kinds = controllers_on(&args.controllers, config.actuator_kind)?;
     let loops = force_loops_of(&args.force_loops);
     if !loops.is_empty() && args.common.force_loop.is_some() {
@@ -141,13 +139,6 @@ pub fn run(args: &CompareArgs) -> anyhow::Result<()> {
     };
     if config.car.model != crate::model::car::CarModel::Quarter {
         let model = config.car.model;
-        if args.uncertainty > 0 {
-            return Err(InputError(format!(
-                "--uncertainty {}: the Monte Carlo sweep draws the quarter car's parameters; with vehicle.model = \"{model}\" it is not available yet",
-                args.uncertainty
-            ))
-            .into());
-        }
         if !loops.is_empty() {
             return Err(InputError(format!(
                 "--force-loops: with vehicle.model = \"{model}\" every corner runs through the configured loop (force_loop.kind, or --force-loop); one loop per comparison"
@@ -158,12 +149,27 @@ pub fn run(args: &CompareArgs) -> anyhow::Result<()> {
             .num_threads(args.threads.unwrap_or(0) as usize)
             .build()
             .context("cannot start the worker threads")?;
+        // each axle's gains: the file's (its [rear] for the rear) for the tuned modes, the
+        // configuration's ([gains], [gains.rear]) for the others
+        let axles_of = |kind: ControllerKind| crate::config::car::AxleGains {
+            front: gains_of(kind),
+            rear: Gains::of_mode(
+                kind,
+                &file_rear.unwrap_or(file_gains),
+                &config.car.rear_gains.unwrap_or(config.gains),
+            ),
+        };
         return pool.install(|| {
             super::car::compare(
                 &config,
                 &kinds,
                 &roads,
-                &gains_of,
+                &axles_of,
+                (args.uncertainty > 0).then_some(super::car::SweepArgs {
+                    draws: args.uncertainty as usize,
+                    spread: args.spread,
+                    seed: args.seed,
+                }),
                 &args.common.out,
                 args.common.json,
             )

@@ -187,10 +187,12 @@ pub fn load_config(
     overrides: Overrides,
     gains_file: Option<&std::path::Path>,
 ) -> anyhow::Result<(Config, Gains)> {
-    let (mut config, gains, tuned) = load_config_with_tuned_loop(common, overrides, gains_file)?;
+    let (mut config, gains, tuned, rear) = load_config_with_axles(common, overrides, gains_file)?;
     if let Some(tuned) = &tuned {
         config.force_loop = tuned.apply_to(&config.force_loop);
     }
+    // the rear axle's gains of the gains returned: the file's `[rear]` replaces `[gains.rear]`
+    config.car.rear_gains = rear;
     Ok((config, gains))
 }
 
@@ -201,9 +203,22 @@ pub fn load_config(
 /// not applied, for a caller that gives them to fstsmc alone ([`TunedLoop::for_mode`]).
 pub fn load_config_with_tuned_loop(
     common: &CommonArgs,
-    mut overrides: Overrides,
+    overrides: Overrides,
     gains_file: Option<&std::path::Path>,
 ) -> anyhow::Result<(Config, Gains, Option<TunedLoop>)> {
+    let (config, gains, tuned, _) = load_config_with_axles(common, overrides, gains_file)?;
+    Ok((config, gains, tuned))
+}
+
+/// [`load_config_with_tuned_loop`] with the rear axle's gains of the gains returned: the gains
+/// file's `[rear]` (a car tuned per axle), or without a file the configuration's
+/// `[gains.rear]`; `None` when the rear runs with the front's. A `[rear]` table on the quarter
+/// car is bad input.
+pub fn load_config_with_axles(
+    common: &CommonArgs,
+    mut overrides: Overrides,
+    gains_file: Option<&std::path::Path>,
+) -> anyhow::Result<(Config, Gains, Option<TunedLoop>, Option<Gains>)> {
     common.apply_to(&mut overrides);
     let config = config::load(common.config.as_deref(), &overrides.edits());
     if let Ok(config) = &config {
@@ -215,14 +230,22 @@ pub fn load_config_with_tuned_loop(
     match (config, file_gains) {
         (Ok(config), None) => {
             let gains = config.gains;
-            Ok((config, gains, None))
+            let rear = config.car.rear_gains;
+            Ok((config, gains, None, rear))
         }
         (Ok(mut config), Some(Ok(file))) => {
             if let (Some(tuned), Some(path)) = (&file.force_loop, gains_file) {
                 config.check_tuned_loop(tuned, path)?;
                 config.force_loop.kind = tuned.kind;
             }
-            Ok((config, file.gains, file.force_loop))
+            if file.rear.is_some() && config.car.model == crate::model::car::CarModel::Quarter {
+                return Err(InputError(format!(
+                    "the gains file `{}` has a [rear] table, the rear axle's gains of a half or full car tuned per axle; with vehicle.model = \"quarter\" there is no rear axle (use a half or full car, or a file without [rear])",
+                    gains_file.map_or(String::new(), |p| p.display().to_string())
+                ))
+                .into());
+            }
+            Ok((config, file.gains, file.force_loop, file.rear))
         }
         (Err(e), None) | (Ok(_), Some(Err(e))) | (Err(e), Some(Ok(_))) => Err(e.into()),
         // Both wrong: one run tells everything to fix.

@@ -123,7 +123,9 @@ pub fn run(args: &TuneArgs) -> anyhow::Result<()> {
     }
     let settings = config.tune.abc.clone();
     Tuning::check(&config.tune).map_err(|e| InputError(e.to_string()))?;
-    let isa = args.lanes.isa()?;
+    let car = config.car.model != crate::model::car::CarModel::Quarter;
+    // a car's candidates run scalar: the lanes run the quarter car
+    let isa = if car { Isa::Scalar } else { args.lanes.isa()? };
     let _out_lock = prepare_out_dir(&args.common.out)?;
 
     let pool = rayon::ThreadPoolBuilder::new()
@@ -192,16 +194,28 @@ pub fn run(args: &TuneArgs) -> anyhow::Result<()> {
         ),
     };
     note!(
-        "tuning {}{} on {} ({} plant{} each) with {}, seed {}, {} thread{}, {} lane{}",
+        "tuning {}{}{} on {} ({} plant{} each) with {}, seed {}, {} thread{}, {} lane{}",
         problem.controller(),
+        if car {
+            format!(
+                " on the {} car ({})",
+                config.car.model,
+                match problem.corners() {
+                    crate::tune::car::CornerGains::Shared => "one set of gains for every corner",
+                    crate::tune::car::CornerGains::Axle => "one set of gains per axle",
+                }
+            )
+        } else {
+            String::new()
+        },
         match config.force_loop.kind {
             _ if semi_active => " on the semi-active damper".to_string(),
             ForceLoopKind::Pid => String::new(),
             other => format!(" through the {} force loop", other.name()),
         },
         roads.join(" + "),
-        problem.plants().len(),
-        if problem.plants().len() == 1 { "" } else { "s" },
+        problem.plant_count(),
+        if problem.plant_count() == 1 { "" } else { "s" },
         method,
         settings.seed,
         threads,
@@ -234,31 +248,39 @@ pub fn run(args: &TuneArgs) -> anyhow::Result<()> {
     let passive_cost = tuned.passive.cost;
     let (best, result, summary) = (&tuned.best, &tuned.search, &tuned.summary);
     // the decision vector of the tuned gains and of the paper's through the same loop
-    let decision = problem.decision();
-    let names = decision.names();
-    let best_vector = decision.of(&Candidate {
+    let names = problem.names();
+    let best_front = Candidate {
         gains: *best,
         force_loop: tuned.best_force_loop,
-    });
-    let paper_vector = decision.of(&Candidate {
+    };
+    let best_rear = Candidate {
+        gains: tuned.best_rear.unwrap_or(*best),
+        ..best_front
+    };
+    let best_vector = problem.vector_of(&[best_front, best_rear]);
+    let paper_candidate = Candidate {
         gains: paper,
         force_loop: config.force_loop,
-    });
+    };
+    let paper_vector = problem.vector_of(&[paper_candidate, paper_candidate]);
     let out = &args.common.out;
     let mut written = Vec::new();
     let gains_path = out.join("gains.toml");
-    written.push(atomic::write_bytes(
-        &gains_path,
-        gains_toml_for(
+    let mut gains_text = gains_toml_for(
+        problem.controller(),
+        best,
+        &tuned.best_force_loop,
+        result,
+        &config.tune.roads,
+        settings.seed,
+    );
+    if let Some(rear) = &tuned.best_rear {
+        gains_text.push_str(&crate::io::report::tune::rear_table(
             problem.controller(),
-            best,
-            &tuned.best_force_loop,
-            result,
-            &config.tune.roads,
-            settings.seed,
-        )
-        .as_bytes(),
-    )?);
+            rear,
+        ));
+    }
+    written.push(atomic::write_bytes(&gains_path, gains_text.as_bytes())?);
     written.push(atomic::write_bytes(
         &out.join("history.csv"),
         history_csv(&result.history).as_bytes(),
@@ -299,7 +321,7 @@ pub fn run(args: &TuneArgs) -> anyhow::Result<()> {
             "interrupted": result.interrupted,
             "evaluations": result.evaluations,
             "seconds": elapsed_s,
-            "plants": problem.plants().len(),
+            "plants": problem.plant_count(),
             "feasible": feasible,
             "best_violation": result.best_violation,
             "best_cost": result.best_cost,
@@ -370,7 +392,15 @@ pub fn run(args: &TuneArgs) -> anyhow::Result<()> {
             table.push((reference, m));
         }
         table.push(("tuned", &tuned_metrics));
-        text.push_str(&metrics_table_on(&table, config.actuator_kind));
+        if car {
+            text.push_str(&crate::io::report::metrics_table_of(
+                &table,
+                &problem.metric_rows(),
+                config.actuator_kind,
+            ));
+        } else {
+            text.push_str(&metrics_table_on(&table, config.actuator_kind));
+        }
         text.push('\n');
         for path in &written {
             text.push_str(&format!("wrote {}\n", path.display()));
@@ -429,7 +459,9 @@ fn load_tune_config(args: &TuneArgs, mut overrides: Overrides) -> anyhow::Result
         ));
     }
     let config = config::load(args.common.config.as_deref(), &edits)?;
-    super::quarter_car_only(&config, "tune")?;
+    if config.car.model != crate::model::car::CarModel::Quarter {
+        super::car::check_supported(&config, "tune")?;
+    }
     let gains = match args.gains.as_deref() {
         Some(path) => config::load_gains(path)?,
         None => config.gains,

@@ -26,9 +26,9 @@ use super::Config;
 use super::reader::{self, Problem, Rule, Section};
 use super::road::ProfileSettings;
 use crate::control::decentralized::Decentralized;
-use crate::control::{AnyController, ControllerDesign, ControllerKind, Gains};
+use crate::control::{AnyController, ControllerKind, Gains};
 use crate::model::Vehicle;
-use crate::model::car::{Body, CarModel};
+use crate::model::car::{Body, CarModel, CornerPlace};
 use crate::model::car::{Car, CarDynamics};
 use crate::model::{Actuation, ActuatorKind};
 use crate::road::crg::CrgTrack;
@@ -61,6 +61,9 @@ pub struct CarSettings {
     pub side: Side,
     /// How the random road's two tracks relate.
     pub tracks: Tracks,
+    /// The rear axle's gains (`[gains.rear]`: its keys over `[gains]`); `None`: the rear runs
+    /// with `[gains]`, as the front.
+    pub rear_gains: Option<Gains>,
 }
 
 impl Default for CarSettings {
@@ -74,6 +77,7 @@ impl Default for CarSettings {
             speed_m_s: None,
             side: Side::Both,
             tracks: Tracks::Same,
+            rear_gains: None,
         }
     }
 }
@@ -153,23 +157,38 @@ impl Config {
         WheelTracks<C>: WheelRoad<[f64; C]>,
         [f64; C]: Default,
     {
+        self.car_controller_axles(scenario, kind, &AxleGains::shared(*gains))
+    }
+
+    /// [`Self::car_controller`] with the front corners on `gains.front` and the rear ones on
+    /// `gains.rear`.
+    pub fn car_controller_axles<const C: usize>(
+        &self,
+        scenario: &CarScenario<C>,
+        kind: ControllerKind,
+        gains: &AxleGains,
+    ) -> Decentralized<f64, AnyController, C>
+    where
+        CarDynamics<f64, C>: CarPlant<C>,
+        WheelTracks<C>: WheelRoad<[f64; C]>,
+        [f64; C]: Default,
+    {
         let design = self.controller_design();
-        let corners = std::array::from_fn(|c| {
-            let vehicle = scenario.car.corners[c].vehicle;
-            let corner = ControllerDesign {
-                sprung_mass_kg: vehicle.sprung_mass_kg,
-                nominal_vehicle: vehicle,
-                ..design
-            };
-            // a passive axle's corners command nothing
-            let kind = if scenario.car.corners[c].actuator.is_some() {
-                kind
-            } else {
-                ControllerKind::Passive
-            };
-            AnyController::new(kind, gains, &corner)
-        });
-        Decentralized::new(scenario.dynamics(), corners)
+        let places = CornerPlace::of::<C>();
+        crate::control::decentralized::for_car(
+            &scenario.car,
+            scenario.dynamics(),
+            kind,
+            std::array::from_fn(|c| {
+                if places[c].front {
+                    &gains.front
+                } else {
+                    &gains.rear
+                }
+            }),
+            [&design.force_loop; C],
+            &design,
+        )
     }
 
     /// The car of C corners of this configuration, with the actuator for an active
@@ -309,4 +328,115 @@ impl Config {
             },
         }
     }
+}
+
+/// The gains of a car's front and rear corners.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AxleGains {
+    /// The front corners' gains.
+    pub front: Gains,
+    /// The rear corners'.
+    pub rear: Gains,
+}
+
+impl AxleGains {
+    /// The same gains at every corner.
+    pub fn shared(gains: Gains) -> Self {
+        Self {
+            front: gains,
+            rear: gains,
+        }
+    }
+}
+
+/// Reads `tune.corners` of the `[tune]` section `s`: `"shared"` (default) or `"axle"`, which
+/// needs a half or full car.
+pub fn read_tune_corners(
+    s: &mut Section,
+    model: CarModel,
+    p: &mut Vec<Problem>,
+) -> crate::tune::car::CornerGains {
+    use crate::tune::car::CornerGains;
+    let corners = s
+        .opt_choice("corners", &CornerGains::NAMES, p)
+        .and_then(|name| CornerGains::from_name(&name))
+        .unwrap_or_default();
+    if corners == CornerGains::Axle && model == CarModel::Quarter {
+        p.push(Problem {
+            key: "tune.corners".into(),
+            value: "\"axle\"".into(),
+            rule: "needs a car with axles: vehicle.model = \"half\" or \"full\"; the quarter car has one corner, so only \"shared\" is allowed".into(),
+        });
+    }
+    corners
+}
+
+/// The keys of the half and full car's default objective (`[tune.objective]` not given, no
+/// front): the worst corner's RMS dynamic tyre load ratio and the seat's ISO 2631-1 a_v, weight 1
+/// each, normalized by passive's, in the rows' order.
+pub const CAR_DEFAULT_OBJECTIVE: [&str; 2] = ["rms_tire_load_ratio", "vibration_total_m_s2"];
+
+/// On the half and full car: refuses `[tune.weights]` (the paper's cost terms are the quarter
+/// car's body and one strut) and, without `[tune.objective]` and `[tune.pareto]`, sets the
+/// default objective [`CAR_DEFAULT_OBJECTIVE`]. Nothing on the quarter car.
+pub fn car_objective(
+    tune_table: &Table,
+    model: CarModel,
+    design: &mut crate::tune::settings::DesignSettings,
+    p: &mut Vec<Problem>,
+) {
+    if model == CarModel::Quarter {
+        return;
+    }
+    if tune_table.contains_key("weights") {
+        p.push(Problem {
+            key: "tune.weights".into(),
+            value: String::new(),
+            rule: format!(
+                "weighs the paper's cost terms of the quarter car (its body's displacement and velocity, one strut); with vehicle.model = \"{model}\" give [tune.objective] on the car's metrics (default: {} = 1 each)",
+                CAR_DEFAULT_OBJECTIVE.join(" and ")
+            ),
+        });
+    }
+    if design.objective.is_empty()
+        && design.pareto.is_empty()
+        && !tune_table.contains_key("objective")
+    {
+        design.objective = CAR_DEFAULT_OBJECTIVE
+            .iter()
+            .map(|k| {
+                let info = crate::metrics::car::info(model, k)
+                    .expect("the car's default objective is a row of every car");
+                (info, 1.0)
+            })
+            .collect();
+    }
+}
+
+/// Reads `[gains.rear]` of the `[gains]` section `s` (the rear axle's gains: its keys over
+/// `front`, the gains of `[gains]`); `None` without one. The quarter car has no rear axle: the
+/// table is refused.
+pub fn read_rear_gains(
+    s: &mut Section,
+    front: &Gains,
+    model: CarModel,
+    all_tuned: bool,
+    p: &mut Vec<Problem>,
+) -> Option<Gains> {
+    s.known("rear");
+    let table = s.table()?;
+    let path = s.path().to_string();
+    table.get("rear")?;
+    if model == CarModel::Quarter {
+        p.push(Problem {
+            key: s.key_path("rear"),
+            value: String::new(),
+            rule: "is the rear axle's gains of a half or full car (vehicle.model = \"half\" or \"full\"); the quarter car has one corner: remove it".into(),
+        });
+        return None;
+    }
+    let mut r = Section::of(table, &path, "rear", p);
+    let gains = super::read_gains(&mut r, front, all_tuned, p);
+    r.finish(p);
+    Some(gains)
 }

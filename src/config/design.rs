@@ -6,7 +6,7 @@
 use toml::{Table, Value};
 
 use super::reader::{Problem, Rule, Section};
-use crate::metrics::{self, Better, METRICS, MetricInfo};
+use crate::metrics::{self, Better, MetricInfo};
 use crate::robust::MAX_SPREAD;
 use crate::tune::front::FrontOptimizer;
 use crate::tune::settings::{Aggregate, DesignSettings, RobustSettings};
@@ -81,8 +81,11 @@ pub fn read_design(
     tune_table: &Table,
     s: &mut Section,
     scales: [Scale; 8],
+    model: crate::model::car::CarModel,
     p: &mut Vec<Problem>,
 ) -> DesignSettings {
+    // the quarter car's rows, or the car's: the quarter car's with the car's own after them
+    let rows = metrics::car::rows(model);
     let mut design = DesignSettings {
         scales,
         archive_size: 100,
@@ -91,7 +94,7 @@ pub fn read_design(
 
     s.known("objective");
     let mut o = Section::of(tune_table, "tune", "objective", p);
-    design.objective = read_metric_map(&mut o, Rule::NonNegative, true, p);
+    design.objective = read_metric_map(&mut o, &rows, model, Rule::NonNegative, true, p);
     if o.table().is_some() {
         if tune_table.contains_key("weights") {
             p.push(Problem {
@@ -113,7 +116,7 @@ pub fn read_design(
                 value: "{}".into(),
                 rule: format!(
                     "is empty; name at least one metric: {}",
-                    metrics::keys().collect::<Vec<_>>().join(", ")
+                    rows.iter().map(|m| m.key).collect::<Vec<_>>().join(", ")
                 ),
             });
         }
@@ -123,7 +126,7 @@ pub fn read_design(
 
     s.known("constraints");
     let mut c = Section::of(tune_table, "tune", "constraints", p);
-    design.constraints = read_metric_map(&mut c, Rule::Finite, false, p);
+    design.constraints = read_metric_map(&mut c, &rows, model, Rule::Finite, false, p);
     c.finish(p);
 
     s.known("robust");
@@ -157,7 +160,7 @@ pub fn read_design(
 
     s.known("pareto");
     let mut q = Section::of(tune_table, "tune", "pareto", p);
-    let allowed: Vec<&str> = METRICS
+    let allowed: Vec<&str> = rows
         .iter()
         .filter(|m| m.better != Better::Neither)
         .map(|m| m.key)
@@ -165,7 +168,7 @@ pub fn read_design(
     if let Some(names) = q.opt_choices("objectives", &allowed, p) {
         let mut list: Vec<&'static MetricInfo> = Vec::new();
         for name in &names {
-            if let Some(info) = metrics::info(name).filter(|i| !list.contains(i)) {
+            if let Some(info) = metrics::car::info(model, name).filter(|i| !list.contains(i)) {
                 list.push(info);
             }
         }
@@ -189,17 +192,39 @@ pub fn read_design(
     design
 }
 
-/// A table of metric keys to numbers, in [`METRICS`] order. Unknown keys are reported by the
-/// section's `finish` with the allowed list; a metric without a direction (the crest factor) is
-/// refused as an objective (`objective = true`).
+/// A table of metric keys to numbers, in the order of `rows` (the rows of `model`:
+/// [`metrics::METRICS`] for the quarter car). Unknown keys are reported by the section's `finish` with
+/// the allowed list, a row of another model naming the models that have it; a metric without a
+/// direction (the crest factor) is refused as an objective (`objective = true`).
 fn read_metric_map(
     s: &mut Section,
+    rows: &[&'static MetricInfo],
+    model: crate::model::car::CarModel,
     rule: Rule,
     objective: bool,
     p: &mut Vec<Problem>,
 ) -> Vec<(&'static MetricInfo, f64)> {
     let mut out = Vec::new();
-    for info in &METRICS {
+    for row in metrics::car::CAR_METRICS.iter().filter(|r| !r.of(model)) {
+        if let Some(v) = s.table().and_then(|t| t.get(row.info.key)) {
+            s.known(row.info.key);
+            let models: Vec<&str> = [(row.half, "\"half\""), (row.full, "\"full\"")]
+                .iter()
+                .filter(|(has, _)| *has)
+                .map(|(_, name)| *name)
+                .collect();
+            p.push(Problem {
+                key: s.key_path(row.info.key),
+                value: v.to_string(),
+                rule: format!(
+                    "is a metric of vehicle.model = {}, not of vehicle.model = \"{model}\"; its metrics are {}",
+                    models.join(" and "),
+                    rows.iter().map(|m| m.key).collect::<Vec<_>>().join(", ")
+                ),
+            });
+        }
+    }
+    for &info in rows {
         if objective && info.better == Better::Neither {
             if let Some(v) = s.table().and_then(|t| t.get(info.key)) {
                 s.known(info.key);

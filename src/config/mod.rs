@@ -544,6 +544,7 @@ pub fn from_table(doc: &Table) -> Result<Config, Vec<Problem>> {
     let mut s = Section::of(doc, "", "gains", &mut p);
     root.known("gains");
     let gains = read_gains(&mut s, &Gains::paper(), false, &mut p);
+    let rear_gains = car::read_rear_gains(&mut s, &gains, model, false, &mut p);
     s.finish(&mut p);
 
     let mut s = Section::of(doc, "", "preview", &mut p);
@@ -553,7 +554,7 @@ pub fn from_table(doc: &Table) -> Result<Config, Vec<Problem>> {
 
     let mut s = Section::of(doc, "", "tune", &mut p);
     root.known("tune");
-    let tune = read_tune(doc, &mut s, road, &mut p);
+    let tune = read_tune(doc, &mut s, road, model, &mut p);
     s.finish(&mut p);
     root.finish(&mut p);
     road::check_profile_needed(road, &tune.roads, profile.as_ref(), profile_problem, &mut p);
@@ -619,6 +620,7 @@ pub fn from_table(doc: &Table) -> Result<Config, Vec<Problem>> {
             speed_m_s: car_speed_m_s,
             side,
             tracks,
+            rear_gains,
         },
         actuator,
         actuator_kind,
@@ -787,7 +789,13 @@ pub fn read_gains(
     g
 }
 
-fn read_tune(doc: &Table, s: &mut Section, road: RoadKind, p: &mut Vec<Problem>) -> TuneSettings {
+fn read_tune(
+    doc: &Table,
+    s: &mut Section,
+    road: RoadKind,
+    model: CarModel,
+    p: &mut Vec<Problem>,
+) -> TuneSettings {
     let d = TuneSettings::for_road(road);
     // ABC needs two food sources (a partner k != i), so four bees.
     let colony = s.opt_int("colony", 4, 1_000_000, p).map(|v| v as usize);
@@ -882,7 +890,9 @@ fn read_tune(doc: &Table, s: &mut Section, road: RoadKind, p: &mut Vec<Problem>)
     }
     let loop_bounds = read_loop_bounds(&mut b, p);
     b.finish(p);
-    let mut design = design::read_design(&tune_table, s, scales, p);
+    let mut design = design::read_design(&tune_table, s, scales, model, p);
+    let corners = car::read_tune_corners(s, model, p);
+    car::car_objective(&tune_table, model, &mut design, p);
     if design.is_design_problem() && design.pareto.is_empty() {
         // A design problem's ABC starts from the settings measured better on one (see
         // `DESIGN_ABC`), each only where the file does not set it.
@@ -933,6 +943,7 @@ fn read_tune(doc: &Table, s: &mut Section, road: RoadKind, p: &mut Vec<Problem>)
         loop_bounds,
         roads,
         design,
+        corners,
     }
 }
 
@@ -978,6 +989,9 @@ pub struct GainsFile {
     pub gains: Gains,
     /// Its `[force_loop]` table, if it has one.
     pub force_loop: Option<TunedLoop>,
+    /// Its `[rear]` table: the rear axle's gains of a half or full car tuned per axle (`tune.corners
+    /// = "axle"`), every tuned key given, the others the file's; `None` without one.
+    pub rear: Option<Gains>,
 }
 
 /// Reads a gains file's gains (its `[force_loop]` checked, not returned: see
@@ -1012,9 +1026,20 @@ pub fn gains_file_from_str(text: &str, path: &Path) -> Result<GainsFile, ConfigE
     let gains = read_gains(&mut s, &Gains::paper(), true, &mut p);
     s.known(force_loop::SECTION);
     let force_loop = TunedLoop::from_document(&doc, &mut p);
+    s.known("rear");
+    let rear = doc.get("rear").map(|_| {
+        let mut r = Section::of(&doc, "", "rear", &mut p);
+        let rear = read_gains(&mut r, &gains, true, &mut p);
+        r.finish(&mut p);
+        rear
+    });
     s.finish(&mut p);
     if p.is_empty() {
-        Ok(GainsFile { gains, force_loop })
+        Ok(GainsFile {
+            gains,
+            force_loop,
+            rear,
+        })
     } else {
         Err(ConfigError::Invalid {
             origin: format!("the gains file `{}`", path.display()),

@@ -66,7 +66,7 @@ impl Config {
         self.write_roads(&mut o);
         self.write_control(&mut o);
         self.write_preview(&mut o);
-        write_tune(&self.tune, &mut o);
+        write_tune(&self.tune, self.car.model, &mut o);
         o
     }
 
@@ -214,11 +214,20 @@ impl Config {
         for info in &GAINS {
             let _ = writeln!(o, "{} = {}", info.key, float((info.get)(&self.gains)));
         }
+        if let Some(rear) = &self.car.rear_gains {
+            let _ = writeln!(o, "\n[gains.rear]");
+            for info in &GAINS {
+                let _ = writeln!(o, "{} = {}", info.key, float((info.get)(rear)));
+            }
+        }
     }
 }
 
-fn write_tune(t: &TuneSettings, o: &mut String) {
+fn write_tune(t: &TuneSettings, model: CarModel, o: &mut String) {
     let _ = writeln!(o, "\n[tune]");
+    if model != CarModel::Quarter {
+        let _ = writeln!(o, "corners = {}", string(t.corners.name()));
+    }
     let _ = writeln!(o, "colony = {}", t.abc.colony_size);
     let _ = writeln!(o, "cycles = {}", t.abc.cycles);
     match t.abc.limit {
@@ -273,7 +282,12 @@ fn write_tune(t: &TuneSettings, o: &mut String) {
         float(r.spread),
         seed(r.seed)
     );
-    if d.objective.is_empty() {
+    if model != CarModel::Quarter && d.objective.is_empty() {
+        let _ = writeln!(
+            o,
+            "# tune.weights: the paper's cost terms are the quarter car's, not read on a car"
+        );
+    } else if d.objective.is_empty() {
         let w = &t.weights;
         let _ = writeln!(o, "\n[tune.weights]");
         for (key, value) in [

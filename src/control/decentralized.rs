@@ -58,3 +58,35 @@ impl<L: Lane, S: States<L>, K: Controller<L>, const C: usize> Controller<L, S, [
         }
     }
 }
+
+/// The decentralized controller of mode `kind` for `car` (its nominal model, which every
+/// corner's controller is designed for) running on `dynamics` (the car the run integrates,
+/// whose lever arms give the corners' states): corner `c` designed with its own static sprung
+/// mass and corner vehicle, the rest of `design` shared, with `gains[c]` and the force loop
+/// `force_loops[c]`; a corner without an actuator is passive under every mode.
+pub fn for_car<const C: usize>(
+    car: &crate::model::car::Car<C>,
+    dynamics: CarDynamics<f64, C>,
+    kind: super::ControllerKind,
+    gains: [&super::Gains; C],
+    force_loops: [&super::ForceLoopGains; C],
+    design: &super::ControllerDesign,
+) -> Decentralized<f64, super::AnyController, C> {
+    let corners = std::array::from_fn(|c| {
+        let vehicle = car.corners[c].vehicle;
+        let corner = super::ControllerDesign {
+            sprung_mass_kg: vehicle.sprung_mass_kg,
+            nominal_vehicle: vehicle,
+            force_loop: *force_loops[c],
+            ..*design
+        };
+        // a passive axle's corners command nothing
+        let kind = if car.corners[c].actuator.is_some() {
+            kind
+        } else {
+            super::ControllerKind::Passive
+        };
+        super::AnyController::new(kind, gains[c], &corner)
+    });
+    Decentralized::new(dynamics, corners)
+}

@@ -57,13 +57,17 @@ use crate::robust::{self, Draw, RoadScenarios};
 use crate::scenario::Scenario;
 use crate::sim::Divergence;
 
+use super::car::{CarCase, CornerGains};
+use std::sync::Arc;
+
 /// One road of the problem, with the nominal passive suspension's results on it.
 #[derive(Debug, Clone)]
 pub struct DesignRoad {
     /// The case.
     pub kind: RoadKind,
-    /// Its scenarios (the road generated once).
-    pub scenarios: RoadScenarios,
+    /// Its scenarios (the road generated once); `None` on a half or full car, whose scenarios
+    /// are the problem's [`CarCase`].
+    pub scenarios: Option<RoadScenarios>,
     /// The nominal passive run's metrics (the normalization of the objectives).
     pub passive: Metrics,
     /// The nominal passive run's cost terms (the normalization of the paper's cost).
@@ -127,6 +131,12 @@ pub struct DesignProblem {
     space: SearchSpace,
     lanes: Option<Isa>,
     abandon: bool,
+    /// The half or full car the candidates run on (`None`: the quarter car of the roads'
+    /// scenarios).
+    car: Option<Arc<dyn CarCase>>,
+    /// On a car: one set of gains for every corner, or one per axle (the vector then holds the
+    /// front axle's entries, then the rear's).
+    corners: CornerGains,
 }
 
 /// A problem that cannot be set up.
@@ -143,6 +153,19 @@ pub enum DesignError {
     Spread(#[from] robust::SpreadError),
     /// The mode has no gain to search (the two-state semi-active laws) or is not one `tune`
     /// searches.
+    /// A road of a half or full car whose tracks cannot be built.
+    #[error("{0}")]
+    CarRoad(String),
+    /// A half or full car's tune without an objective.
+    #[error(
+        "tune.objective: the paper's cost (tune.weights) is the quarter car's; with vehicle.model = \"{0}\" give [tune.objective] or [tune.pareto] on the car's metrics"
+    )]
+    NoCarObjective(crate::model::car::CarModel),
+    /// Gains per axle through a model force loop, whose loop gains are not stored per axle.
+    #[error(
+        "tune.corners = \"axle\": through the `{0}` force loop the decision vector holds its loop gains, which a gains file keeps for every corner alike ([force_loop]); tune per axle through force_loop.kind = \"pid\", or share the gains (tune.corners = \"shared\")"
+    )]
+    AxleLoopGains(crate::control::force_loop::ForceLoopKind),
     #[error(
         "`controller.kind` = \"{0}\": tune searches fstsmc's gains, or on the semi-active damper those of skyhook, groundhook, hybrid, sh-add or clipped-lqr; {0} {reason}",
         reason = if .0.is_semi_active() { "switches between c_min and c_max and has no gain to tune" } else { "is not tuned" }
@@ -181,20 +204,7 @@ impl DesignProblem {
         scenario_roads: Vec<RoadScenarios>,
         base_gains: &Gains,
     ) -> Result<Self, DesignError> {
-        let decision = match controller.semi_active_law() {
-            _ if controller == ControllerKind::Fstsmc => {
-                DecisionVector::new(controller_design.force_loop.kind)
-            }
-            Some(law) => DecisionVector::semi_active(
-                law,
-                controller_design.nominal_actuator.semi_active,
-                controller_design.force_loop.kind,
-            ),
-            None => return Err(DesignError::NotTunable(controller)),
-        };
-        if decision.is_empty() {
-            return Err(DesignError::NotTunable(controller));
-        }
+        let decision = Self::decision_for(controller, &controller_design)?;
         let mut roads = Vec::new();
         for scenarios in scenario_roads {
             let kind = scenarios.road;
@@ -210,7 +220,7 @@ impl DesignProblem {
             })?;
             roads.push(DesignRoad {
                 kind,
-                scenarios,
+                scenarios: Some(scenarios),
                 passive: out.metrics,
                 passive_terms: out.cost_terms,
             });
@@ -244,7 +254,170 @@ impl DesignProblem {
             space,
             lanes: None,
             abandon: true,
+            car: None,
+            corners: CornerGains::Shared,
         })
+    }
+
+    /// The problem of the tune `t` on a half or full car: mode `controller` (fstsmc, or a
+    /// semi-active law) at every corner, its gains shared by the corners or one set per axle
+    /// (`t.corners`), on `car`'s roads and plants (its robust draws are the car's, drawn when
+    /// `car` was made). `t` must have an objective (`[tune.objective]`; the configuration
+    /// gives a car a default one) or a front: the paper's cost is the quarter car's. Runs the
+    /// passive reference on every road (the nominal car).
+    pub fn for_car(
+        t: &TuneSettings,
+        controller: ControllerKind,
+        controller_design: ControllerDesign,
+        car: Arc<dyn CarCase>,
+        base_gains: &Gains,
+    ) -> Result<Self, DesignError> {
+        let decision = Self::decision_for(controller, &controller_design)?;
+        if t.design.objective.is_empty() && t.design.pareto.is_empty() {
+            return Err(DesignError::NoCarObjective(car.model()));
+        }
+        if t.corners == CornerGains::Axle && !decision.loop_gains().is_empty() {
+            return Err(DesignError::AxleLoopGains(decision.force_loop));
+        }
+        let base = Candidate {
+            gains: *base_gains,
+            force_loop: controller_design.force_loop,
+        };
+        let mut roads = Vec::new();
+        for (r, kind) in car.roads().into_iter().enumerate() {
+            let metrics = car
+                .run(
+                    r,
+                    0,
+                    ControllerKind::Passive,
+                    &[base, base],
+                    &controller_design,
+                )
+                .map_err(|divergence| CostSetupError::Passive {
+                    road: kind,
+                    divergence,
+                })?;
+            roads.push(DesignRoad {
+                kind,
+                scenarios: None,
+                passive: metrics,
+                passive_terms: [0.0; 6],
+            });
+        }
+        let mut params = decision.params(t);
+        if t.corners == CornerGains::Axle {
+            params.extend(decision.params(t));
+        }
+        let space = SearchSpace::new(params)?;
+        let d = &t.design;
+        Ok(Self {
+            controller,
+            controller_design,
+            base,
+            decision,
+            roads,
+            normalize: t.normalize,
+            weights: t.weights.as_array(),
+            objective: d.objective.clone(),
+            constraints: d.constraints.clone(),
+            pareto: d.pareto.clone(),
+            plants: Vec::new(),
+            aggregate: d.robust.aggregate,
+            space,
+            lanes: None,
+            abandon: true,
+            car: Some(car),
+            corners: t.corners,
+        })
+    }
+
+    /// The decision vector of mode `controller` (see [`DesignProblem::for_controller`]).
+    fn decision_for(
+        controller: ControllerKind,
+        controller_design: &ControllerDesign,
+    ) -> Result<DecisionVector, DesignError> {
+        let decision = match controller.semi_active_law() {
+            _ if controller == ControllerKind::Fstsmc => {
+                DecisionVector::new(controller_design.force_loop.kind)
+            }
+            Some(law) => DecisionVector::semi_active(
+                law,
+                controller_design.nominal_actuator.semi_active,
+                controller_design.force_loop.kind,
+            ),
+            None => return Err(DesignError::NotTunable(controller)),
+        };
+        if decision.is_empty() {
+            return Err(DesignError::NotTunable(controller));
+        }
+        Ok(decision)
+    }
+
+    /// The vehicle model the candidates run on.
+    pub fn model(&self) -> crate::model::car::CarModel {
+        self.car
+            .as_ref()
+            .map_or(crate::model::car::CarModel::Quarter, |c| c.model())
+    }
+
+    /// The rows of the metrics tables of the problem's runs ([`crate::metrics::car::rows`]).
+    pub fn metric_rows(&self) -> Vec<&'static MetricInfo> {
+        crate::metrics::car::rows(self.model())
+    }
+
+    /// Whether the gains are shared by every corner or one set per axle.
+    pub fn corners(&self) -> CornerGains {
+        self.corners
+    }
+
+    /// The number of plants every candidate runs on per road: the nominal one and the draws.
+    pub fn plant_count(&self) -> usize {
+        match &self.car {
+            Some(car) => car.plants(),
+            None => self.plants.len(),
+        }
+    }
+
+    /// The names of the decision vector's entries: [`DecisionVector::names`], or per axle
+    /// the front's with `_f` and the rear's with `_r`.
+    pub fn names(&self) -> Vec<String> {
+        let names = self.decision.names();
+        match self.corners {
+            CornerGains::Shared => names.iter().map(|n| n.to_string()).collect(),
+            CornerGains::Axle => ["_f", "_r"]
+                .iter()
+                .flat_map(|suffix| names.iter().map(move |n| format!("{n}{suffix}")))
+                .collect(),
+        }
+    }
+
+    /// The decision vector (physical values, in [`DesignProblem::names`] order) of the
+    /// candidates of the front and the rear axle.
+    pub fn vector_of(&self, axles: &[Candidate; 2]) -> Vec<f64> {
+        let mut v = self.decision.of(&axles[0]);
+        if self.corners == CornerGains::Axle {
+            v.extend(self.decision.of(&axles[1]));
+        }
+        v
+    }
+
+    /// The candidates of the front and the rear axle at search coordinates `y` (the same
+    /// twice when the gains are shared, and on the quarter car).
+    pub fn axles_of(&self, y: &[f64]) -> [Candidate; 2] {
+        let x = self.space.to_physical(y);
+        match self.corners {
+            CornerGains::Shared => {
+                let c = self.decision.apply(&self.base, &x);
+                [c, c]
+            }
+            CornerGains::Axle => {
+                let n = self.decision.len();
+                [
+                    self.decision.apply(&self.base, &x[..n]),
+                    self.decision.apply(&self.base, &x[n..]),
+                ]
+            }
+        }
     }
 
     /// The same problem evaluating batches of candidates in SIMD lanes on `isa` (`None`: one
@@ -267,7 +440,9 @@ impl DesignProblem {
         &self.roads
     }
 
-    /// The plants every candidate runs on: the nominal one first, then the draws.
+    /// The plants every candidate runs on: the nominal one first, then the draws (the quarter
+    /// car's; empty on a half or full car, whose draws are its [`CarCase`]'s: see
+    /// [`DesignProblem::plant_count`]).
     pub fn plants(&self) -> &[Draw] {
         &self.plants
     }
@@ -345,8 +520,9 @@ impl DesignProblem {
     }
 
     /// The full candidate (controller and force-loop gains) of search coordinates `y`.
+    /// With gains per axle, the front axle's ([`DesignProblem::axles_of`] gives both).
     pub fn candidate_of(&self, y: &[f64]) -> Candidate {
-        self.decision.apply(&self.base, &self.space.to_physical(y))
+        self.axles_of(y)[0]
     }
 
     /// The controller design a candidate runs with: the problem's, with the candidate's loop.
@@ -369,13 +545,18 @@ impl DesignProblem {
     fn run_all(
         &self,
         kind: ControllerKind,
-        candidates: &[Candidate],
+        candidates: &[[Candidate; 2]],
         metrics: bool,
     ) -> Vec<Vec<Vec<Outcome>>> {
+        if let Some(car) = &self.car {
+            return self.car_runs(car.as_ref(), kind, candidates);
+        }
+        let candidates: Vec<Candidate> = candidates.iter().map(|c| c[0]).collect();
+        let candidates = &candidates[..];
         let mut out: Vec<Vec<Vec<Outcome>>> =
             vec![Vec::with_capacity(self.roads.len()); candidates.len()];
-        for road in &self.roads {
-            let scenario = road.scenarios.for_controller(kind);
+        for r in 0..self.roads.len() {
+            let scenario = self.quarter_scenario(r, kind);
             let per_road: Vec<Outcome> = match self.lanes {
                 Some(isa) => {
                     let specs: Vec<LaneSpec> = candidates
@@ -423,6 +604,66 @@ impl DesignProblem {
         out
     }
 
+    /// Every run of `kind` on the car with each of `candidates` (front and rear axle), in
+    /// parallel on the current rayon pool (scalar runs, collected in order): `out[c][r][d]`.
+    fn car_runs(
+        &self,
+        car: &dyn CarCase,
+        kind: ControllerKind,
+        candidates: &[[Candidate; 2]],
+    ) -> Vec<Vec<Vec<Outcome>>> {
+        use rayon::prelude::*;
+        let (roads, plants) = (self.roads.len(), car.plants());
+        let runs: Vec<(usize, usize, usize)> = (0..candidates.len())
+            .flat_map(|c| (0..roads).flat_map(move |r| (0..plants).map(move |d| (c, r, d))))
+            .collect();
+        let outcomes: Vec<Outcome> = runs
+            .par_iter()
+            .map(|&(c, r, d)| self.car_run(car, r, d, kind, &candidates[c]))
+            .collect();
+        let mut it = outcomes.into_iter();
+        (0..candidates.len())
+            .map(|_| {
+                (0..roads)
+                    .map(|_| it.by_ref().take(plants).collect())
+                    .collect()
+            })
+            .collect()
+    }
+
+    /// One run of the car: road `r`, plant `d`, the axles' candidates.
+    fn car_run(
+        &self,
+        car: &dyn CarCase,
+        r: usize,
+        d: usize,
+        kind: ControllerKind,
+        axles: &[Candidate; 2],
+    ) -> Outcome {
+        car.run(r, d, kind, axles, &self.controller_design)
+            .map(|metrics| RunOutput {
+                metrics,
+                cost_terms: [0.0; 6],
+            })
+    }
+
+    /// The quarter car's scenario of mode `kind` on road `r`.
+    fn quarter_scenario(&self, r: usize, kind: ControllerKind) -> &Scenario {
+        self.roads[r]
+            .scenarios
+            .as_ref()
+            .expect("a quarter car's road has its scenarios")
+            .for_controller(kind)
+    }
+
+    /// The length of road `r`'s run of mode `kind` [s].
+    fn duration_s(&self, r: usize, kind: ControllerKind) -> f64 {
+        match &self.car {
+            Some(car) => car.duration_s(r),
+            None => self.quarter_scenario(r, kind).timing.duration_s,
+        }
+    }
+
     fn scalar_runs(
         &self,
         scenario: &Scenario,
@@ -443,7 +684,7 @@ impl DesignProblem {
 
     /// The aggregated scores of one candidate's runs `runs[r][d]`.
     fn score(&self, runs: Vec<Vec<Outcome>>) -> Assessment {
-        let n = self.plants.len();
+        let n = self.plant_count();
         let m = self.pareto.len();
         let mut costs = Vec::with_capacity(n);
         let mut objectives = vec![Vec::with_capacity(n); m];
@@ -503,10 +744,17 @@ impl DesignProblem {
         )
     }
 
-    /// Runs and scores `kind` with a candidate's gains and force loop.
+    /// Runs and scores `kind` with a candidate's gains and force loop (at every corner of a
+    /// car).
     pub fn assess_candidate(&self, kind: ControllerKind, candidate: &Candidate) -> Assessment {
+        self.assess_axles(kind, &[*candidate, *candidate])
+    }
+
+    /// Runs and scores `kind` with the front axle's candidate and the rear's (on the quarter
+    /// car the front's alone).
+    pub fn assess_axles(&self, kind: ControllerKind, axles: &[Candidate; 2]) -> Assessment {
         let runs = self
-            .run_all(kind, std::slice::from_ref(candidate), true)
+            .run_all(kind, std::slice::from_ref(axles), true)
             .pop()
             .unwrap_or_default();
         self.score(runs)
@@ -514,7 +762,7 @@ impl DesignProblem {
 
     /// Runs and scores the tuned mode ([`DesignProblem::controller`]) at search coordinates `y`.
     pub fn assess_point(&self, y: &[f64]) -> Assessment {
-        self.assess_candidate(self.controller, &self.candidate_of(y))
+        self.assess_axles(self.controller, &self.axles_of(y))
     }
 
     fn assess_batch(&self, points: &[f64], count: usize) -> Vec<Assessment> {
@@ -522,10 +770,8 @@ impl DesignProblem {
             return Vec::new();
         }
         let dim = points.len() / count;
-        let candidates: Vec<Candidate> = points
-            .chunks_exact(dim)
-            .map(|y| self.candidate_of(y))
-            .collect();
+        let candidates: Vec<[Candidate; 2]> =
+            points.chunks_exact(dim).map(|y| self.axles_of(y)).collect();
         // the optimizer reads the cost, objectives and violation only
         self.run_all(self.controller, &candidates, self.needs_metrics())
             .into_iter()
@@ -574,18 +820,10 @@ impl DesignProblem {
             return Vec::new();
         }
         let dim = points.len() / count;
-        let candidates: Vec<Candidate> = points
-            .chunks_exact(dim)
-            .map(|y| self.candidate_of(y))
-            .collect();
+        let candidates: Vec<[Candidate; 2]> =
+            points.chunks_exact(dim).map(|y| self.axles_of(y)).collect();
         let kind = self.controller;
-        let duration = |r: usize| {
-            self.roads[r]
-                .scenarios
-                .for_controller(kind)
-                .timing
-                .duration_s
-        };
+        let duration = |r: usize| self.duration_s(r, kind);
         let mut order: Vec<usize> = (0..self.roads.len()).collect();
         let stages: Vec<Vec<usize>> = match rivals {
             Some(_) if self.abandon && self.roads.len() > 1 && self.abandon_is_exact() => {
@@ -595,7 +833,7 @@ impl DesignProblem {
             }
             _ => vec![order],
         };
-        let plants = self.plants.len();
+        let plants = self.plant_count();
         let mut runs: Vec<Vec<Vec<Option<Outcome>>>> =
             vec![vec![vec![None; plants]; self.roads.len()]; count];
         let mut abandoned: Vec<Option<Evaluation>> = vec![None; count];
@@ -678,7 +916,7 @@ impl DesignProblem {
     fn run_jobs(
         &self,
         kind: ControllerKind,
-        candidates: &[Candidate],
+        candidates: &[[Candidate; 2]],
         jobs: &[Job],
         metrics: bool,
     ) -> Vec<Vec<Outcome>> {
@@ -709,16 +947,23 @@ impl DesignProblem {
     fn run_job(
         &self,
         kind: ControllerKind,
-        candidates: &[Candidate],
+        candidates: &[[Candidate; 2]],
         job: &Job,
         metrics: bool,
     ) -> Vec<Outcome> {
-        let scenario = self.roads[job.road].scenarios.for_controller(kind);
+        if let Some(car) = &self.car {
+            return job
+                .runs
+                .iter()
+                .map(|&(c, d)| self.car_run(car.as_ref(), job.road, d, kind, &candidates[c]))
+                .collect();
+        }
+        let scenario = self.quarter_scenario(job.road, kind);
         let scalar = || {
             job.runs
                 .iter()
                 .map(|&(c, d)| {
-                    let candidate = &candidates[c];
+                    let candidate = &candidates[c][0];
                     let perturbed = scenario.with_plant(self.plants[d].apply_to(&scenario.plant));
                     scalar_run(
                         &perturbed,
@@ -736,7 +981,7 @@ impl DesignProblem {
             .runs
             .iter()
             .map(|&(c, d)| {
-                let candidate = &candidates[c];
+                let candidate = &candidates[c][0];
                 LaneSpec::new(
                     scenario,
                     self.plants[d].apply_to(&scenario.plant),
@@ -771,7 +1016,7 @@ impl DesignProblem {
         if runs.iter().flatten().any(|o| matches!(o, Some(Err(_)))) {
             return Some(Evaluation::DIVERGED);
         }
-        let n = self.plants.len();
+        let n = self.plant_count();
         let mut costs = Vec::with_capacity(n);
         let mut violations = Vec::with_capacity(n);
         for d in 0..n {
@@ -829,7 +1074,11 @@ impl Problem for DesignProblem {
     }
 
     fn batch_width(&self) -> usize {
-        self.lanes.map_or(1, Isa::width)
+        // a car runs scalar: the lanes run the quarter car
+        match self.car {
+            Some(_) => 1,
+            None => self.lanes.map_or(1, Isa::width),
+        }
     }
 
     fn evaluate_phase(

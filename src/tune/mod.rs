@@ -9,6 +9,7 @@
 //! the Python package).
 
 pub mod abc;
+pub mod car;
 pub mod cmaes;
 pub mod cost;
 pub mod de;

@@ -67,6 +67,9 @@ impl TuneError {
             Self::Settings(_)
                 | Self::Pareto
                 | Self::Design(DesignError::NotTunable(_))
+                | Self::Design(DesignError::NoCarObjective(_))
+                | Self::Design(DesignError::CarRoad(_))
+                | Self::Design(DesignError::AxleLoopGains(_))
                 | Self::Design(DesignError::Setup(CostSetupError::Road(_)))
         )
     }
@@ -89,6 +92,9 @@ pub struct Tuned {
     /// The force loop the tuned gains run through, with the loop gains of the decision vector
     /// from the search (a model loop's `k_f`, ...) and the configured others.
     pub best_force_loop: ForceLoopGains,
+    /// On a car tuned per axle (`tune.corners = "axle"`), the rear axle's tuned gains
+    /// ([`Self::best`] is then the front's); `None` when the corners share [`Self::best`].
+    pub best_rear: Option<Gains>,
     /// The search (best cost and violation, history, evaluations, whether interrupted).
     pub search: AbcResult,
     /// Passive with the base gains, assessed on every road and plant.
@@ -175,6 +181,28 @@ impl Tuning {
         })
     }
 
+    /// [`Tuning::for_controller`] on a half or full car ([`DesignProblem::for_car`]): its
+    /// candidates run scalar, in parallel.
+    pub fn for_car(
+        settings: &TuneSettings,
+        controller: ControllerKind,
+        design: ControllerDesign,
+        car: std::sync::Arc<dyn super::car::CarCase>,
+        base_gains: &Gains,
+    ) -> Result<Self, TuneError> {
+        Self::check(settings)?;
+        let problem = DesignProblem::for_car(settings, controller, design, car, base_gains)?;
+        let search = SearchSettings::of(settings);
+        search
+            .validate(problem.space().bounds().dimension())
+            .map_err(TuneError::Settings)?;
+        Ok(Self {
+            problem,
+            search,
+            base_gains: *base_gains,
+        })
+    }
+
     /// The problem (a Pareto caller runs its own search on it).
     pub fn problem(&self) -> &DesignProblem {
         &self.problem
@@ -231,8 +259,9 @@ impl Tuning {
                 evaluations: search.evaluations,
             });
         }
-        let best = problem.candidate_of(&search.best_x);
-        let tuned = problem.assess_candidate(kind, &best);
+        let axles = problem.axles_of(&search.best_x);
+        let best = axles[0];
+        let tuned = problem.assess_axles(kind, &axles);
         let summary = summary::summarize(
             problem,
             &[
@@ -263,6 +292,8 @@ impl Tuning {
             tuned_metrics: nominal(&tuned, kind)?,
             best: best.gains,
             best_force_loop: best.force_loop,
+            best_rear: (problem.corners() == super::car::CornerGains::Axle)
+                .then_some(axles[1].gains),
             search,
             passive,
             paper,

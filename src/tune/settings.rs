@@ -105,6 +105,9 @@ pub struct TuneSettings {
     /// Objectives on metrics, constraints, scales, robust draws and the Pareto front (default:
     /// none of them, the paper's cost).
     pub design: DesignSettings,
+    /// `tune.corners`: on the half and full car, one set of gains for every corner (default)
+    /// or one per axle ([`crate::tune::car::CornerGains`]); the quarter car has one corner.
+    pub corners: crate::tune::car::CornerGains,
 }
 
 /// How the per-draw results of a robust evaluation are combined.
@@ -233,6 +236,7 @@ impl TuneSettings {
                 archive_size: 100,
                 ..DesignSettings::default()
             },
+            corners: crate::tune::car::CornerGains::Shared,
         }
     }
 

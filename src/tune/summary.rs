@@ -6,7 +6,7 @@
 use serde::Serialize;
 
 use super::design::{Assessment, DesignProblem};
-use crate::metrics::{self, METRICS, MetricInfo, fmt_num};
+use crate::metrics::{self, MetricInfo, fmt_num};
 
 /// The metrics shown when the paper's cost is minimized (its terms J1..J3 are not metrics): the
 /// body and travel measures the cost stands for, and the comfort measures a reader judges it by.
@@ -84,8 +84,9 @@ fn shown_metrics(problem: &DesignProblem) -> Vec<(&'static MetricInfo, bool, Opt
     } else {
         problem.objective().iter().map(|(i, _)| *i).collect()
     };
-    METRICS
-        .iter()
+    problem
+        .metric_rows()
+        .into_iter()
         .filter_map(|info| {
             let is_objective = objective.contains(&info);
             let bound = problem
@@ -153,8 +154,8 @@ pub fn summarize(problem: &DesignProblem, columns: &[(&str, &Assessment)]) -> Su
                     b,
                     road.kind,
                     cells[subject].worst.map_or("diverged".into(), fmt_num),
-                    problem.plants().len(),
-                    if problem.plants().len() == 1 { "" } else { "s" }
+                    problem.plant_count(),
+                    if problem.plant_count() == 1 { "" } else { "s" }
                 ));
             }
             rows.push(Row {
@@ -180,7 +181,7 @@ pub fn summarize(problem: &DesignProblem, columns: &[(&str, &Assessment)]) -> Su
             .iter()
             .map(|(_, a)| a.evaluation().is_feasible())
             .collect(),
-        plants: problem.plants().len(),
+        plants: problem.plant_count(),
         roads,
         notes,
     }

@@ -756,9 +756,15 @@ fn what_the_car_does_not_have_yet_is_refused_with_the_key() {
         "[vehicle]\nmodel = \"full\"\n",
     )
     .unwrap();
-    let (code, err) = run(&["compare", "--config", "full.toml", "--uncertainty", "4"]);
+    let (code, err) = run(&[
+        "compare",
+        "--config",
+        "full.toml",
+        "--force-loops",
+        "pid,flow",
+    ]);
     assert_eq!(code, Some(2));
-    assert!(err.contains("--uncertainty"), "{err}");
+    assert!(err.contains("--force-loops"), "{err}");
 }
 
 #[test]

@@ -135,6 +135,8 @@ fn may_be_unset(path: &str, road: RoadKind) -> bool {
             | "vehicle.body"
             | "vehicle.front"
             | "vehicle.rear"
+            | "tune.corners"
+            | "gains.rear"
     ) || (["road.bump", "road.two_bumps", "road.random"].contains(&path) && path != own)
 }
 

@@ -166,7 +166,7 @@ fn the_robust_aggregate_is_the_mean_or_the_worst_of_independent_runs() {
             .map(|d| {
                 let m = robust::run_perturbed(
                     &config.controller_design(),
-                    &road.scenarios.active,
+                    &road.scenarios.as_ref().unwrap().active,
                     ControllerKind::Fstsmc,
                     &Gains::paper(),
                     d,

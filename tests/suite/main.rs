@@ -2,6 +2,7 @@
 
 mod batching;
 mod car;
+mod car_tune;
 mod cli;
 mod compare;
 mod config;

@@ -100,8 +100,8 @@ pub(super) fn run(
         "front of {} on {} ({} plant{} each) with {}, {} thread{}",
         keys.join(" / "),
         roads.join(" + "),
-        problem.plants().len(),
-        if problem.plants().len() == 1 { "" } else { "s" },
+        problem.plant_count(),
+        if problem.plant_count() == 1 { "" } else { "s" },
         settings.describe(),
         pool.current_num_threads(),
         if pool.current_num_threads() == 1 {
@@ -164,7 +164,7 @@ pub(super) fn run(
             .map(|p| problem.assess_point(&p.x))
             .collect()
     });
-    let candidates: Vec<Candidate> = points.iter().map(|p| problem.candidate_of(&p.x)).collect();
+    let candidates: Vec<[Candidate; 2]> = points.iter().map(|p| problem.axles_of(&p.x)).collect();
     let objectives: Vec<Vec<f64>> = points.iter().map(|p| p.objectives.clone()).collect();
     let knee_index = knee(&objectives).unwrap_or(0);
 
@@ -174,7 +174,8 @@ pub(super) fn run(
     )?);
     let dir = out.join("pareto");
     std::fs::create_dir_all(&dir)?;
-    for (k, c) in candidates.iter().enumerate() {
+    for (k, axles) in candidates.iter().enumerate() {
+        let c = &axles[0];
         let mut text = format!(
             "# front point {} of `susp tune --pareto {}`: objectives {:?} (read with `susp simulate --gains FILE`)\n",
             k + 1,
@@ -189,6 +190,12 @@ pub(super) fn run(
             text.push_str(&semi_active_keys(problem.controller(), &c.gains));
         } else {
             text.push_str(&force_loop_table(&c.force_loop));
+        }
+        if problem.corners() == crate::tune::car::CornerGains::Axle {
+            text.push_str(&crate::io::report::tune::rear_table(
+                problem.controller(),
+                &axles[1].gains,
+            ));
         }
         written.push(atomic::write_bytes(
             &dir.join(format!("point-{}.toml", k + 1)),
@@ -263,7 +270,7 @@ pub(super) fn run(
         let doc = serde_json::json!({
             "objectives": keys,
             "roads": roads,
-            "plants": problem.plants().len(),
+            "plants": problem.plant_count(),
             "evaluations": result.evaluations,
             "seconds": elapsed_s,
             "interrupted": result.interrupted,
@@ -397,14 +404,13 @@ pub fn history_csv(history: &[FrontRecord]) -> String {
 /// constrained metric per road (worst over the plants), and `feasible`.
 fn pareto_csv(
     problem: &DesignProblem,
-    candidates: &[Candidate],
+    candidates: &[[Candidate; 2]],
     objectives: &[Vec<f64>],
     assessed: &[Assessment],
 ) -> String {
     let roads: Vec<&str> = problem.roads().iter().map(|r| r.kind.name()).collect();
-    let decision = problem.decision();
     let mut header: Vec<String> = vec!["point".into()];
-    header.extend(decision.names().iter().map(|s| s.to_string()));
+    header.extend(problem.names());
     for info in problem.pareto_objectives() {
         header.push(format!("{}_normalized", info.key));
         for road in &roads {
@@ -420,7 +426,7 @@ fn pareto_csv(
     let mut text = header.join(",") + "\n";
     for (k, ((c, f), a)) in candidates.iter().zip(objectives).zip(assessed).enumerate() {
         let mut line = format!("{}", k + 1);
-        for v in decision.of(c) {
+        for v in problem.vector_of(c) {
             let _ = write!(line, ",{v:?}");
         }
         for (i, info) in problem.pareto_objectives().iter().enumerate() {
@@ -455,7 +461,7 @@ fn limit_reference(
     marks: &[&[f64]],
 ) -> Vec<(f64, f64)> {
     let roads: Vec<RoadKind> = problem.roads().iter().map(|r| r.kind).collect();
-    let Some(axes) = h2_limit::limit_axes(keys, &roads, &config.random, problem.plants().len())
+    let Some(axes) = h2_limit::limit_axes(keys, &roads, &config.random, problem.plant_count())
     else {
         return Vec::new();
     };

@@ -89,6 +89,23 @@ pub fn gains_toml_for(
     text
 }
 
+/// The `[rear]` table of a gains file tuned per axle (`tune.corners = "axle"`): the rear axle's
+/// eight fstsmc keys (the tuned ones, or on the semi-active damper the base gains) and the
+/// semi-active law's keys `tune` searched; the keys above it are the front axle's. `simulate`
+/// and `compare` run the rear corners with them (`crate::config::GainsFile::rear`).
+pub fn rear_table(controller: ControllerKind, rear: &Gains) -> String {
+    let mut text = String::from(
+        "\n# the rear axle's gains (tune.corners = \"axle\"); the keys above are the front axle's\n[rear]\n",
+    );
+    for (name, value) in TUNED_NAMES.iter().zip(rear.tuned_vector()) {
+        text.push_str(&format!("{name} = {value:?}\n"));
+    }
+    if controller.is_semi_active() {
+        text.push_str(&semi_active_keys(controller, rear));
+    }
+    text
+}
+
 /// The lines `key = value` of the gains `tune` searches for the semi-active mode `controller`
 /// ([`crate::tune::decision::semi_active_gains`]; empty for any other mode).
 pub fn semi_active_keys(controller: ControllerKind, gains: &Gains) -> String {
