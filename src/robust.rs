@@ -573,6 +573,75 @@ mod tests {
     }
 
     #[test]
+    fn car_draws_perturb_the_body_and_each_corner_within_the_spread_keeping_the_wheelbase() {
+        let body = Body {
+            front_axle_m: 1.1,
+            rear_axle_m: 1.6,
+            ..Body::default()
+        };
+        let car: Car<4> = Car::new(body, [Vehicle::default(); 4], Some(Actuator::default()));
+        let draws = car_draws::<4>(7, 300, 0.2, false).unwrap();
+        assert_eq!(draws, car_draws::<4>(7, 300, 0.2, false).unwrap());
+        assert_ne!(draws, car_draws::<4>(8, 300, 0.2, false).unwrap());
+        for d in &draws {
+            for f in d
+                .body
+                .iter()
+                .chain(d.corners.iter().flat_map(|c| c.factors.iter()))
+            {
+                assert!((0.8..1.2).contains(f), "factor {f}");
+            }
+            // the corners are drawn independently
+            assert_ne!(d.corners[0].factors, d.corners[1].factors);
+            assert!(d.corners.iter().all(|c| c.damper.is_none()));
+            let drawn = d.apply_to_car(&car);
+            let b = &drawn.body;
+            assert_eq!(b.mass_kg, body.mass_kg * d.body[0]);
+            assert_eq!(b.pitch_inertia_kg_m2, body.pitch_inertia_kg_m2 * d.body[1]);
+            assert_eq!(b.roll_inertia_kg_m2, body.roll_inertia_kg_m2 * d.body[2]);
+            // the centre of mass moves by (f - 1) min(a, b), the wheelbase kept
+            let shift = b.front_axle_m - body.front_axle_m;
+            assert!((shift - (d.body[3] - 1.0) * 1.1).abs() < 1e-15, "{shift}");
+            assert!((b.wheelbase_m() - body.wheelbase_m()).abs() < 1e-15);
+            for (c, corner) in drawn.corners.iter().enumerate() {
+                let f = d.corners[c].factors;
+                let nominal = car.corners[c];
+                assert_eq!(corner.vehicle.spring_n_m, nominal.vehicle.spring_n_m * f[1]);
+                assert_eq!(
+                    corner.vehicle.damping_n_s_m,
+                    nominal.vehicle.damping_n_s_m * f[2]
+                );
+                assert_eq!(corner.vehicle.tyre_n_m, nominal.vehicle.tyre_n_m * f[3]);
+                let a = corner.actuator.unwrap();
+                assert_eq!(a.sigma, nominal.actuator.unwrap().sigma * f[4]);
+                // the sprung mass is the drawn body's static share, not the corner's Ms factor
+                assert_eq!(corner.vehicle.sprung_mass_kg, b.corner_mass_kg(c < 2));
+            }
+        }
+        // at spread 0 every drawn car is the nominal one, bit for bit
+        for d in car_draws::<4>(7, 5, 0.0, true).unwrap() {
+            assert_eq!(d.apply_to_car(&car), car);
+        }
+        // at the largest spread both axles stay ahead of and behind the centre of mass
+        for d in car_draws::<2>(3, 500, MAX_SPREAD, false).unwrap() {
+            let b = d
+                .apply_to_car(&Car::new(body, [Vehicle::default(); 2], None))
+                .body;
+            assert!(b.front_axle_m > 0.1 * 1.1 - 1e-12 && b.rear_axle_m > 0.1 * 1.1 - 1e-12);
+        }
+        // the semi-active damper's draws come from their own stream: the rest keep their bits
+        let with = car_draws::<4>(7, 300, 0.2, true).unwrap();
+        for (p, w) in draws.iter().zip(&with) {
+            assert_eq!(p.body, w.body);
+            for (a, b) in p.corners.iter().zip(&w.corners) {
+                assert_eq!(a.factors, b.factors);
+                assert!(b.damper.unwrap().iter().all(|x| (0.8..1.2).contains(x)));
+            }
+        }
+        assert!(car_draws::<4>(1, 1, 0.95, false).is_err());
+    }
+
+    #[test]
     fn damper_draws_keep_the_plant_draws_and_perturb_the_semi_active_damper() {
         let plain = draws(3, 200, 0.2).unwrap();
         let with = with_damper_draws(plain.clone(), 3, 0.2);

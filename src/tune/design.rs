@@ -151,8 +151,6 @@ pub enum DesignError {
     /// The robust spread is invalid.
     #[error("tune.robust.spread: {0}")]
     Spread(#[from] robust::SpreadError),
-    /// The mode has no gain to search (the two-state semi-active laws) or is not one `tune`
-    /// searches.
     /// A road of a half or full car whose tracks cannot be built.
     #[error("{0}")]
     CarRoad(String),
@@ -166,6 +164,8 @@ pub enum DesignError {
         "tune.corners = \"axle\": through the `{0}` force loop the decision vector holds its loop gains, which a gains file keeps for every corner alike ([force_loop]); tune per axle through force_loop.kind = \"pid\", or share the gains (tune.corners = \"shared\")"
     )]
     AxleLoopGains(crate::control::force_loop::ForceLoopKind),
+    /// The mode has no gain to search (the two-state semi-active laws) or is not one `tune`
+    /// searches.
     #[error(
         "`controller.kind` = \"{0}\": tune searches fstsmc's gains, or on the semi-active damper those of skyhook, groundhook, hybrid, sh-add or clipped-lqr; {0} {reason}",
         reason = if .0.is_semi_active() { "switches between c_min and c_max and has no gain to tune" } else { "is not tuned" }
@@ -276,7 +276,11 @@ impl DesignProblem {
         if t.design.objective.is_empty() && t.design.pareto.is_empty() {
             return Err(DesignError::NoCarObjective(car.model()));
         }
-        if t.corners == CornerGains::Axle && !decision.loop_gains().is_empty() {
+        // a semi-active law's vector holds its own gains only; fstsmc's, a model loop's too
+        if t.corners == CornerGains::Axle
+            && decision.semi_active.is_none()
+            && !decision.loop_gains().is_empty()
+        {
             return Err(DesignError::AxleLoopGains(decision.force_loop));
         }
         let base = Candidate {

@@ -102,7 +102,7 @@ fn a_short_tune_of_the_half_car_beats_the_starting_gains_and_passive_on_its_obje
 }
 
 #[test]
-fn a_decoupled_half_car_with_a_passive_rear_scores_the_quarter_cars_objective_plus_its_rear() {
+fn a_decoupled_half_car_with_a_passive_rear_tunes_as_the_quarter_car_plus_its_rear() {
     // Iyy = M a b with a = b: the front corner is the paper's quarter car under fstsmc and the
     // passive rear the passive quarter car a wheelbase later (tests/suite/car.rs), so the
     // car's objective of any gains is the quarter car's plus the rear's 1 (its passive ratio)
@@ -114,6 +114,29 @@ fn a_decoupled_half_car_with_a_passive_rear_scores_the_quarter_cars_objective_pl
         "[sim]\nduration = 1.2\n[tune.objective]\nrms_tire_load_ratio = 1.0\nrms_susp_defl_m = 0.5\n",
     )
     .unwrap();
+    // a short tune of each: the same draws (same seed, box and dimension), the same choices,
+    // so the same best gains, and every cycle's best cost the quarter car's plus 1
+    let tune = |c: &Config| {
+        let mut c = c.clone();
+        c.tune.abc.colony_size = 8;
+        c.tune.abc.cycles = 3;
+        c.tuning(&c.gains, None)
+            .unwrap()
+            .run(&AtomicBool::new(false), &mut |_| {})
+            .unwrap()
+    };
+    let (tc, tq) = (tune(&car), tune(&quarter));
+    assert_eq!(tc.search.best_x, tq.search.best_x);
+    assert_eq!(tc.search.history.len(), tq.search.history.len());
+    for (hc, hq) in tc.search.history.iter().zip(&tq.search.history) {
+        assert!(
+            (hc.best_cost - (hq.best_cost + 1.0)).abs() <= 1e-9 * hc.best_cost,
+            "cycle {}: car {} against quarter {} + 1",
+            hc.cycle,
+            hc.best_cost,
+            hq.best_cost
+        );
+    }
     let car = car.design_problem(&car.gains).unwrap();
     let quarter = quarter.design_problem(&quarter.gains).unwrap();
     let (lo, hi) = (&quarter.space().bounds().lo, &quarter.space().bounds().hi);
@@ -279,6 +302,37 @@ fn the_cars_keys_and_corners_are_checked_against_the_model() {
     assert_eq!(c.tune.design.constraints[0].0.key, "rms_tire_load_ratio_rr");
     let again = config::from_str(&c.to_toml()).unwrap();
     assert_eq!(again.tune, c.tune);
+    // robust draws on a car are the car's: the nominal car and the drawn ones
+    let nominal = config::from_str(&short_half_car("")).unwrap();
+    let robust = config::from_str(&short_half_car(
+        "robust = { draws = 2, spread = 0.2, seed = 3 }
+",
+    ))
+    .unwrap();
+    let (nominal, robust) = (
+        nominal.design_problem(&nominal.gains).unwrap(),
+        robust.design_problem(&robust.gains).unwrap(),
+    );
+    assert_eq!((nominal.plant_count(), robust.plant_count()), (1, 3));
+    let y: Vec<f64> = nominal
+        .space()
+        .bounds()
+        .lo
+        .iter()
+        .zip(&nominal.space().bounds().hi)
+        .map(|(l, h)| 0.5 * (l + h))
+        .collect();
+    let (n, r) = (nominal.assess_point(&y), robust.assess_point(&y));
+    assert_eq!(
+        n.runs[0][0].as_ref().unwrap(),
+        r.runs[0][0].as_ref().unwrap(),
+        "plant 0 is nominal"
+    );
+    assert_ne!(
+        r.runs[0][1].as_ref().unwrap(),
+        r.runs[0][2].as_ref().unwrap()
+    );
+    assert_ne!(n.cost, r.cost);
     // through a model force loop the loop gains would be shared: per axle is refused
     let c = config::from_str(&short_half_car(
         "corners = \"axle\"\n[force_loop]\nkind = \"flow\"\n",

@@ -460,6 +460,10 @@ fn limit_reference(
     objectives: &[Vec<f64>],
     marks: &[&[f64]],
 ) -> Vec<(f64, f64)> {
+    // the limit is the quarter car's: no reference for a half or full car
+    if problem.model() != crate::model::car::CarModel::Quarter {
+        return Vec::new();
+    }
     let roads: Vec<RoadKind> = problem.roads().iter().map(|r| r.kind).collect();
     let Some(axes) = h2_limit::limit_axes(keys, &roads, &config.random, problem.plant_count())
     else {
