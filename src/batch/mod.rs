@@ -36,6 +36,7 @@
 //! A lane that diverges stops its own run: its [`Divergence`] (step, time, state, bound) is
 //! the scalar run's, its lane is parked at rest, and the other lanes go on.
 
+pub mod car;
 mod kernel;
 
 use crate::control::{ControllerDesign, ControllerKind, Gains};

@@ -3,6 +3,8 @@
 //! for `xs`, `vs` ([`crate::model::car::CarDynamics::corner_state`]), its own wheel, actuator
 //! and road, designed with the corner's static sprung mass as its Ms.
 
+use crate::control::{AnyController, ControllerDesign, ControllerKind, Gains};
+use crate::model::QuarterCar;
 use crate::model::car::CarDynamics;
 use crate::numeric::{Lane, States};
 use crate::sim::{Command, Controller};
@@ -56,5 +58,45 @@ impl<L: Lane, S: States<L>, K: Controller<L>, const C: usize> Controller<L, S, [
         for controller in &mut self.corners {
             controller.park_lane(lane);
         }
+    }
+}
+
+/// What corner `corner`'s controller is designed with: `design` with the corner's static
+/// sprung mass as its Ms and the corner's vehicle as the nominal one (as for one run of the
+/// car, [`crate::config::Config::car_controller`]).
+pub fn corner_design(design: &ControllerDesign, corner: &QuarterCar) -> ControllerDesign {
+    ControllerDesign {
+        sprung_mass_kg: corner.vehicle.sprung_mass_kg,
+        nominal_vehicle: corner.vehicle,
+        ..*design
+    }
+}
+
+/// The mode a corner runs: `kind`, or passive on a corner without an actuator (a passive
+/// axle commands nothing).
+pub fn corner_kind(kind: ControllerKind, corner: &QuarterCar) -> ControllerKind {
+    if corner.actuator.is_some() {
+        kind
+    } else {
+        ControllerKind::Passive
+    }
+}
+
+impl<L: Lane, const C: usize> Decentralized<L, AnyController<L>, C> {
+    /// Every corner's controller of mode `kind` for `L::WIDTH` runs of the car `car`: lane `i`
+    /// with `gains[i]` and corner `c` designed with `designs[i][c]`; a corner without an
+    /// actuator in lane 0's car (the same in every lane of a batch) is passive.
+    pub fn for_lanes(
+        car: CarDynamics<L, C>,
+        corners: &[QuarterCar; C],
+        kind: ControllerKind,
+        gains: &[Gains],
+        designs: &[[ControllerDesign; C]],
+    ) -> Self {
+        let controllers = std::array::from_fn(|c| {
+            let designs: Vec<ControllerDesign> = designs.iter().map(|d| d[c]).collect();
+            AnyController::for_lanes(corner_kind(kind, &corners[c]), gains, &designs)
+        });
+        Self::new(car, controllers)
     }
 }

@@ -19,7 +19,7 @@ use super::iso2631::{ComfortAccumulator, ComfortError, Weighting};
 use super::{Better, MetricInfo, Metrics, MetricsAccumulator};
 use crate::model::car::{Car, CarDynamics, CarModel};
 use crate::model::{Actuation, N_STATES};
-use crate::numeric::States;
+use crate::numeric::{Lane, States};
 use crate::sim::{Command, Observer, Sample};
 
 /// ISO 2631-1:1997 Table 1, comfort at the seat surface: multiplying factor of the roll
@@ -289,26 +289,37 @@ pub fn info(model: CarModel, key: &str) -> Option<&'static MetricInfo> {
     rows(model).into_iter().find(|m| m.key == key)
 }
 
-/// Accumulates the [`Metrics`] of a run of a car of C corners: each corner's quarter-car
-/// measures from its corner state ([`CarDynamics::corner_state`]), the seat's, and the body's.
-#[derive(Debug, Clone)]
-pub struct CarMetricsAccumulator<const C: usize> {
-    car: CarDynamics<f64, C>,
-    corners: [MetricsAccumulator; C],
-    seat_comfort: ComfortAccumulator,
-    pitch_comfort: ComfortAccumulator,
-    roll_comfort: ComfortAccumulator,
+/// Accumulates the [`Metrics`] of a run of a car of C corners (or of `L::WIDTH` runs, one car
+/// per lane, the same bits in each): each corner's quarter-car measures from its corner state
+/// ([`CarDynamics::corner_state`]), the seat's, and the body's.
+#[derive(Clone)]
+pub struct CarMetricsAccumulator<const C: usize, L: Lane = f64> {
+    car: CarDynamics<L, C>,
+    corners: [MetricsAccumulator<L>; C],
+    seat_comfort: ComfortAccumulator<L>,
+    pitch_comfort: ComfortAccumulator<L>,
+    roll_comfort: ComfortAccumulator<L>,
     count: usize,
-    peak_seat_z: f64,
-    sum_seat_z2: f64,
-    peak_seat_acc: f64,
-    sum_seat_acc2: f64,
-    peak_heave: f64,
-    sum_heave2: f64,
-    peak_pitch: f64,
-    sum_pitch2: f64,
-    peak_roll: f64,
-    sum_roll2: f64,
+    peak_seat_z: L,
+    sum_seat_z2: L,
+    peak_seat_acc: L,
+    sum_seat_acc2: L,
+    peak_heave: L,
+    sum_heave2: L,
+    peak_pitch: L,
+    sum_pitch2: L,
+    peak_roll: L,
+    sum_roll2: L,
+}
+
+impl<const C: usize, L: Lane> std::fmt::Debug for CarMetricsAccumulator<C, L> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("CarMetricsAccumulator")
+            .field("corners", &C)
+            .field("lanes", &L::WIDTH)
+            .field("count", &self.count)
+            .finish_non_exhaustive()
+    }
 }
 
 impl<const C: usize> CarMetricsAccumulator<C> {
@@ -321,40 +332,68 @@ impl<const C: usize> CarMetricsAccumulator<C> {
         rattle_space_m: f64,
         u_max_v: Option<f64>,
     ) -> Result<Self, ComfortError> {
+        Self::for_lanes(
+            std::slice::from_ref(car),
+            actuation,
+            dt_s,
+            &[rattle_space_m],
+            &[u_max_v],
+        )
+    }
+
+    /// The measures of the samples seen so far.
+    pub fn finish(&self) -> Metrics {
+        self.finish_lane(0)
+    }
+}
+
+impl<const C: usize, L: Lane> CarMetricsAccumulator<C, L> {
+    /// [`CarMetricsAccumulator::new`] for `L::WIDTH` runs, lane `i` of `cars[i]` with
+    /// `rattle_space_m[i]` and `u_max_v[i]` at every corner (one structure `actuation`).
+    pub fn for_lanes(
+        cars: &[Car<C>],
+        actuation: Actuation,
+        dt_s: f64,
+        rattle_space_m: &[f64],
+        u_max_v: &[Option<f64>],
+    ) -> Result<Self, ComfortError> {
+        assert!(cars.len() == L::WIDTH && rattle_space_m.len() == L::WIDTH);
         let mut corners = Vec::with_capacity(C);
-        for corner in &car.corners {
-            corners.push(MetricsAccumulator::new(
-                corner,
+        for c in 0..C {
+            let plants: Vec<_> = cars.iter().map(|car| car.corners[c]).collect();
+            corners.push(MetricsAccumulator::for_lanes(
+                &plants,
                 dt_s,
                 rattle_space_m,
                 u_max_v,
             )?);
         }
+        let zero = L::splat(0.0);
         Ok(Self {
-            car: CarDynamics::of(car, actuation),
+            car: CarDynamics::new(actuation, cars),
             corners: corners
                 .try_into()
                 .unwrap_or_else(|_| unreachable!("one per corner")),
-            seat_comfort: ComfortAccumulator::new(dt_s)?,
+            seat_comfort: ComfortAccumulator::lanes(dt_s)?,
             pitch_comfort: ComfortAccumulator::weighted(Weighting::We, dt_s)?,
             roll_comfort: ComfortAccumulator::weighted(Weighting::We, dt_s)?,
             count: 0,
-            peak_seat_z: 0.0,
-            sum_seat_z2: 0.0,
-            peak_seat_acc: 0.0,
-            sum_seat_acc2: 0.0,
-            peak_heave: 0.0,
-            sum_heave2: 0.0,
-            peak_pitch: 0.0,
-            sum_pitch2: 0.0,
-            peak_roll: 0.0,
-            sum_roll2: 0.0,
+            peak_seat_z: zero,
+            sum_seat_z2: zero,
+            peak_seat_acc: zero,
+            sum_seat_acc2: zero,
+            peak_heave: zero,
+            sum_heave2: zero,
+            peak_pitch: zero,
+            sum_pitch2: zero,
+            peak_roll: zero,
+            sum_roll2: zero,
         })
     }
 
-    /// The measures of the samples seen so far.
-    pub fn finish(&self) -> Metrics {
-        let corner: Vec<Metrics> = self.corners.iter().map(|c| c.finish()).collect();
+    /// The measures of lane `lane`'s samples so far.
+    pub fn finish_lane(&self, lane: usize) -> Metrics {
+        let corner: Vec<Metrics> = self.corners.iter().map(|c| c.finish_lane(lane)).collect();
         let worst = |f: fn(&Metrics) -> f64| corner.iter().map(f).fold(0.0, f64::max);
         let per = |f: fn(&Metrics) -> f64| {
             let mut out = [0.0; 4];
@@ -364,19 +403,20 @@ impl<const C: usize> CarMetricsAccumulator<C> {
             out
         };
         let n = self.count.max(1) as f64;
-        let seat = self.seat_comfort.finish();
-        let pitch = self.pitch_comfort.finish();
-        let roll = self.roll_comfort.finish();
+        let seat = self.seat_comfort.finish_lane(lane);
+        let pitch = self.pitch_comfort.finish_lane(lane);
+        let roll = self.roll_comfort.finish_lane(lane);
         let a_v = (seat.a_w_rms_m_s2.powi(2)
             + (K_ROLL_M_RAD * roll.a_w_rms_m_s2).powi(2)
             + (K_PITCH_M_RAD * pitch.a_w_rms_m_s2).powi(2))
         .sqrt();
         let roll_on = C == 4;
+        let get = |v: L| v.get(lane);
         Metrics {
-            peak_body_disp_m: self.peak_seat_z,
-            rms_body_disp_m: (self.sum_seat_z2 / n).sqrt(),
-            rms_body_accel_m_s2: (self.sum_seat_acc2 / n).sqrt(),
-            peak_body_accel_m_s2: self.peak_seat_acc,
+            peak_body_disp_m: get(self.peak_seat_z),
+            rms_body_disp_m: (get(self.sum_seat_z2) / n).sqrt(),
+            rms_body_accel_m_s2: (get(self.sum_seat_acc2) / n).sqrt(),
+            peak_body_accel_m_s2: get(self.peak_seat_acc),
             peak_susp_defl_m: worst(|m| m.peak_susp_defl_m),
             rms_susp_defl_m: worst(|m| m.rms_susp_defl_m),
             rms_tire_defl_m: worst(|m| m.rms_tire_defl_m),
@@ -393,16 +433,16 @@ impl<const C: usize> CarMetricsAccumulator<C> {
             vdv_m_s175: seat.vdv_m_s175,
             crest_factor: seat.crest_factor,
             car: Some(CarMetrics {
-                rms_heave_accel_m_s2: (self.sum_heave2 / n).sqrt(),
-                peak_heave_accel_m_s2: self.peak_heave,
-                rms_pitch_accel_rad_s2: (self.sum_pitch2 / n).sqrt(),
-                peak_pitch_accel_rad_s2: self.peak_pitch,
+                rms_heave_accel_m_s2: (get(self.sum_heave2) / n).sqrt(),
+                peak_heave_accel_m_s2: get(self.peak_heave),
+                rms_pitch_accel_rad_s2: (get(self.sum_pitch2) / n).sqrt(),
+                peak_pitch_accel_rad_s2: get(self.peak_pitch),
                 rms_roll_accel_rad_s2: if roll_on {
-                    (self.sum_roll2 / n).sqrt()
+                    (get(self.sum_roll2) / n).sqrt()
                 } else {
                     0.0
                 },
-                peak_roll_accel_rad_s2: self.peak_roll,
+                peak_roll_accel_rad_s2: get(self.peak_roll),
                 weighted_pitch_rad_s2: pitch.a_w_rms_m_s2,
                 weighted_roll_rad_s2: if roll_on { roll.a_w_rms_m_s2 } else { 0.0 },
                 vibration_total_m_s2: a_v,
@@ -415,25 +455,27 @@ impl<const C: usize> CarMetricsAccumulator<C> {
     }
 }
 
-impl<S: States<f64>, const C: usize> Observer<f64, S, [f64; C], [f64; C]>
-    for CarMetricsAccumulator<C>
+impl<L: Lane, S: States<L>, const C: usize> Observer<L, S, [L; C], [f64; C]>
+    for CarMetricsAccumulator<C, L>
 {
-    fn observe(&mut self, s: &Sample<f64, S, [f64; C], [f64; C]>) {
+    #[inline(always)]
+    fn observe(&mut self, s: &Sample<L, S, [L; C], [f64; C]>) {
         let body = self.car.body_accel(&s.x);
         // the run loop's body acceleration is the seat's (`CarDynamics::body_accel_m_s2`)
         let seat_acc = s.body_accel_m_s2;
         let (seat_z, _) = self.car.seat(&s.x);
         self.count += 1;
-        self.peak_seat_z = self.peak_seat_z.max(seat_z.abs());
-        self.sum_seat_z2 += seat_z * seat_z;
-        self.peak_seat_acc = self.peak_seat_acc.max(seat_acc.abs());
-        self.sum_seat_acc2 += seat_acc * seat_acc;
-        self.peak_heave = self.peak_heave.max(body.heave_m_s2.abs());
-        self.sum_heave2 += body.heave_m_s2 * body.heave_m_s2;
-        self.peak_pitch = self.peak_pitch.max(body.pitch_rad_s2.abs());
-        self.sum_pitch2 += body.pitch_rad_s2 * body.pitch_rad_s2;
-        self.peak_roll = self.peak_roll.max(body.roll_rad_s2.abs());
-        self.sum_roll2 += body.roll_rad_s2 * body.roll_rad_s2;
+        // `max_peak` is `f64::max` on these non-negative peaks (its docs)
+        self.peak_seat_z = self.peak_seat_z.max_peak(seat_z.abs());
+        self.sum_seat_z2 = self.sum_seat_z2 + seat_z * seat_z;
+        self.peak_seat_acc = self.peak_seat_acc.max_peak(seat_acc.abs());
+        self.sum_seat_acc2 = self.sum_seat_acc2 + seat_acc * seat_acc;
+        self.peak_heave = self.peak_heave.max_peak(body.heave_m_s2.abs());
+        self.sum_heave2 = self.sum_heave2 + body.heave_m_s2 * body.heave_m_s2;
+        self.peak_pitch = self.peak_pitch.max_peak(body.pitch_rad_s2.abs());
+        self.sum_pitch2 = self.sum_pitch2 + body.pitch_rad_s2 * body.pitch_rad_s2;
+        self.peak_roll = self.peak_roll.max_peak(body.roll_rad_s2.abs());
+        self.sum_roll2 = self.sum_roll2 + body.roll_rad_s2 * body.roll_rad_s2;
         self.seat_comfort.push(seat_acc);
         self.pitch_comfort.push(body.pitch_rad_s2);
         self.roll_comfort.push(body.roll_rad_s2);
@@ -441,16 +483,26 @@ impl<S: States<f64>, const C: usize> Observer<f64, S, [f64; C], [f64; C]>
             corner.observe(&corner_sample(&self.car, s, c, &body));
         }
     }
+
+    fn park_lane(&mut self, lane: usize) {
+        self.seat_comfort.park_lane(lane);
+        self.pitch_comfort.park_lane(lane);
+        self.roll_comfort.park_lane(lane);
+        for corner in &mut self.corners {
+            corner.park_lane(lane);
+        }
+    }
 }
 
 /// Corner `c`'s view of a car's sample: its corner state, its command, its road, and the
 /// body side's vertical acceleration at the corner.
-pub fn corner_sample<S: States<f64>, const C: usize>(
-    car: &CarDynamics<f64, C>,
-    s: &Sample<f64, S, [f64; C], [f64; C]>,
+#[inline(always)]
+pub fn corner_sample<L: Lane, S: States<L>, const C: usize>(
+    car: &CarDynamics<L, C>,
+    s: &Sample<L, S, [L; C], [f64; C]>,
     c: usize,
-    body: &crate::model::car::BodyAccel<f64>,
-) -> Sample<f64, [f64; N_STATES], f64, f64> {
+    body: &crate::model::car::BodyAccel<L>,
+) -> Sample<L, [L; N_STATES], L, f64> {
     let (lx, ly) = car.levers_m(c);
     Sample {
         step: s.step,
