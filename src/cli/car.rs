@@ -8,10 +8,10 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::Context;
-use rayon::prelude::*;
 
 use super::output::{emit, note};
 use super::{InputError, RunFailed};
+use crate::batch::Isa;
 use crate::config::Config;
 use crate::control::{ControllerKind, Gains};
 use crate::files::atomic;
@@ -20,32 +20,24 @@ use crate::io::figure::car::{CarRunTrace, car_figure};
 use crate::io::report::{metrics_csv_of, metrics_table_of};
 use crate::metrics::car::rows;
 use crate::metrics::{self, MetricInfo, Metrics, fmt_num};
+use crate::model::Dynamics;
 use crate::model::car::{CarDynamics, CarModel};
+use crate::numeric::V;
 use crate::road::RoadKind;
 use crate::road::wheels::WheelTracks;
-use crate::scenario::car::{CarPlant, CarScenario};
+use crate::scenario::car::CarPlant;
+use crate::sim::Divergence;
 use crate::sim::trace::{CarTrace, CarTraceObserver};
-use crate::sim::{Divergence, Nothing};
 
 /// The points of each series of a figure's trace.
 const TRACE_POINTS: usize = crate::comparison::TRACE_POINTS;
 
 /// What a car's command refuses: what only the quarter car has so far.
 pub fn check_supported(config: &Config, what: &str) -> Result<(), InputError> {
-    let model = config.car.model;
-    if config.preview.time_s > 0.0 {
-        return Err(InputError(format!(
-            "`preview.time_s` = {}: road preview runs on the quarter car only (vehicle.model = \"quarter\"); with vehicle.model = \"{model}\" {what} has no preview yet",
-            config.preview.time_s
-        )));
+    match config.car_support_problem(what) {
+        Some(problem) => Err(InputError(problem)),
+        None => Ok(()),
     }
-    if model == CarModel::Half && config.car.side != crate::road::wheels::Side::Both {
-        return Err(InputError(format!(
-            "`road.side` = \"{}\": the half car is one side of the car on one track, so a bump hits it whole; a one-side bump needs vehicle.model = \"full\"",
-            config.car.side.name()
-        )));
-    }
-    Ok(())
 }
 
 /// One finished run of a car.
@@ -240,10 +232,25 @@ pub fn compare(
     out: &Path,
     json: bool,
 ) -> anyhow::Result<()> {
+    compare_in_lanes(config, kinds, roads, gains_of, out, json, Isa::Scalar)
+}
+
+/// [`compare`] with the runs in the SIMD lanes of `isa` (`--lanes`, `SUSP_ISA`): on each road
+/// the active controllers in one group of lanes, passive on its own (another plant
+/// structure), the groups in parallel; every cell the bits of its scalar run.
+pub fn compare_in_lanes(
+    config: &Config,
+    kinds: &[ControllerKind],
+    roads: &[RoadKind],
+    gains_of: &(dyn Fn(ControllerKind) -> Gains + Sync),
+    out: &Path,
+    json: bool,
+    isa: Isa,
+) -> anyhow::Result<()> {
     check_supported(config, "compare")?;
     match config.car.model {
-        CarModel::Half => compare_on::<2>(config, kinds, roads, gains_of, out, json),
-        CarModel::Full => compare_on::<4>(config, kinds, roads, gains_of, out, json),
+        CarModel::Half => compare_on::<2>(config, kinds, roads, gains_of, out, json, isa),
+        CarModel::Full => compare_on::<4>(config, kinds, roads, gains_of, out, json, isa),
         CarModel::Quarter => unreachable!("the quarter car runs in `compare`"),
     }
 }
@@ -262,9 +269,13 @@ fn compare_on<const C: usize>(
     gains_of: &(dyn Fn(ControllerKind) -> Gains + Sync),
     out: &Path,
     json: bool,
+    isa: Isa,
 ) -> anyhow::Result<()>
 where
     CarDynamics<f64, C>: CarPlant<C>,
+    CarDynamics<V<2>, C>: Dynamics<V<2>, Input = [V<2>; C], Heights = [f64; C]>,
+    CarDynamics<V<4>, C>: Dynamics<V<4>, Input = [V<4>; C], Heights = [f64; C]>,
+    CarDynamics<V<8>, C>: Dynamics<V<8>, Input = [V<8>; C], Heights = [f64; C]>,
     WheelTracks<C>: crate::road::WheelRoad<[f64; C]>,
     [f64; C]: Default,
 {
@@ -278,19 +289,14 @@ where
                 .map_err(|e| InputError(e.to_string()))?,
         );
     }
-    let jobs: Vec<(usize, ControllerKind)> = (0..roads.len())
-        .flat_map(|r| kinds.iter().map(move |&k| (r, k)))
-        .collect();
-    let cells: Vec<CarCell> = jobs
-        .par_iter()
-        .map(|&(r, kind)| {
-            let scenario: CarScenario<C> = config.car_scenario(roads[r], tracks[r].clone(), kind);
-            let mut controller = config.car_controller(&scenario, kind, &gains_of(kind));
-            CarCell {
-                road: roads[r],
-                kind,
-                outcome: scenario.run(&mut controller, &mut Nothing),
-            }
+    let cells: Vec<CarCell> = config
+        .car_cells(kinds, roads, &tracks, gains_of, isa)
+        .map_err(|e| RunFailed(e.to_string()))?
+        .into_iter()
+        .map(|(road, kind, outcome)| CarCell {
+            road,
+            kind,
+            outcome,
         })
         .collect();
     let rows = rows(model);

@@ -158,14 +158,16 @@ pub fn run(args: &CompareArgs) -> anyhow::Result<()> {
             .num_threads(args.threads.unwrap_or(0) as usize)
             .build()
             .context("cannot start the worker threads")?;
+        let isa = args.lanes.isa()?;
         return pool.install(|| {
-            super::car::compare(
+            super::car::compare_in_lanes(
                 &config,
                 &kinds,
                 &roads,
                 &gains_of,
                 &args.common.out,
                 args.common.json,
+                isa,
             )
         });
     }

@@ -22,15 +22,22 @@ use std::sync::Arc;
 
 use toml::Table;
 
+use rayon::prelude::*;
+
 use super::Config;
 use super::reader::{self, Problem, Rule, Section};
 use super::road::ProfileSettings;
+use crate::batch::car::{CarLaneSpec, run_car_batch_on};
+use crate::batch::{BatchError, Isa};
 use crate::control::decentralized::Decentralized;
 use crate::control::{AnyController, ControllerDesign, ControllerKind, Gains};
+use crate::metrics::Metrics;
+use crate::model::Dynamics;
 use crate::model::Vehicle;
 use crate::model::car::{Body, CarModel};
 use crate::model::car::{Car, CarDynamics};
 use crate::model::{Actuation, ActuatorKind};
+use crate::numeric::V;
 use crate::road::crg::CrgTrack;
 use crate::road::profile::ProfileRoad;
 use crate::road::random::{Partner, isotropic_coherence};
@@ -38,6 +45,11 @@ use crate::road::wheels::WheelTracks;
 use crate::road::wheels::{Side, Tracks};
 use crate::road::{RandomRoad, RoadKind, RoadProfile, WheelRoad};
 use crate::scenario::car::{CarPlant, CarScenario};
+use crate::sim::Divergence;
+
+/// One cell of a car's comparison: its road, its controller and its run's metrics or where it
+/// diverged.
+pub type CarCellOutcome = (RoadKind, ControllerKind, Result<Metrics, Divergence>);
 
 /// What a half or full car adds to the configuration.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -308,5 +320,93 @@ impl Config {
                 self.u_max_v
             },
         }
+    }
+
+    /// What a run of this half or full car cannot do yet that the configuration asks for (road
+    /// preview; a one-side bump under the half car), as the message `what` (the command or
+    /// function) refuses it with; `None` when it runs.
+    pub fn car_support_problem(&self, what: &str) -> Option<String> {
+        let model = self.car.model;
+        if self.preview.time_s > 0.0 {
+            return Some(format!(
+                "`preview.time_s` = {}: road preview runs on the quarter car only (vehicle.model = \"quarter\"); with vehicle.model = \"{model}\" {what} has no preview yet",
+                self.preview.time_s
+            ));
+        }
+        if model == CarModel::Half && self.car.side != Side::Both {
+            return Some(format!(
+                "`road.side` = \"{}\": the half car is one side of the car on one track, so a bump hits it whole; a one-side bump needs vehicle.model = \"full\"",
+                self.car.side.name()
+            ));
+        }
+        None
+    }
+
+    /// Every (road, controller) cell of a car's comparison, road-major in the order of `kinds`,
+    /// run in the lanes of `isa`: per road one batch of the passive cells and one of the active
+    /// ones (each batch one plant structure), the batches in parallel.
+    pub fn car_cells<const C: usize>(
+        &self,
+        kinds: &[ControllerKind],
+        roads: &[RoadKind],
+        tracks: &[WheelTracks<C>],
+        gains_of: &(dyn Fn(ControllerKind) -> Gains + Sync),
+        isa: Isa,
+    ) -> Result<Vec<CarCellOutcome>, BatchError>
+    where
+        CarDynamics<f64, C>: CarPlant<C>,
+        CarDynamics<V<2>, C>: Dynamics<V<2>, Input = [V<2>; C], Heights = [f64; C]>,
+        CarDynamics<V<4>, C>: Dynamics<V<4>, Input = [V<4>; C], Heights = [f64; C]>,
+        CarDynamics<V<8>, C>: Dynamics<V<8>, Input = [V<8>; C], Heights = [f64; C]>,
+        WheelTracks<C>: crate::road::WheelRoad<[f64; C]>,
+        [f64; C]: Default,
+    {
+        let design = self.controller_design();
+        // (road, the cells' indices into `kinds`) per batch
+        let mut batches: Vec<(usize, Vec<usize>)> = Vec::new();
+        for r in 0..roads.len() {
+            for active in [false, true] {
+                let cells: Vec<usize> = (0..kinds.len())
+                    .filter(|&k| kinds[k].is_active() == active)
+                    .collect();
+                if !cells.is_empty() {
+                    batches.push((r, cells));
+                }
+            }
+        }
+        let results: Vec<Result<Vec<Result<Metrics, Divergence>>, BatchError>> = batches
+            .par_iter()
+            .map(|(r, cells)| {
+                let road = roads[*r];
+                let lanes: Vec<CarLaneSpec<C>> = cells
+                    .iter()
+                    .map(|&k| {
+                        let kind = kinds[k];
+                        let scenario = self.car_scenario(road, tracks[*r].clone(), kind);
+                        CarLaneSpec::new(&scenario, kind, gains_of(kind), &design)
+                    })
+                    .collect();
+                let scenario = self.car_scenario(road, tracks[*r].clone(), kinds[cells[0]]);
+                run_car_batch_on(isa, &tracks[*r], &scenario.timing, &scenario.limits, &lanes)
+            })
+            .collect();
+        let mut found: Vec<Option<Result<Metrics, Divergence>>> =
+            (0..roads.len() * kinds.len()).map(|_| None).collect();
+        for ((r, cells), outcomes) in batches.iter().zip(results) {
+            for (&k, outcome) in cells.iter().zip(outcomes?) {
+                found[r * kinds.len() + k] = Some(outcome);
+            }
+        }
+        Ok(found
+            .into_iter()
+            .enumerate()
+            .map(|(i, outcome)| {
+                (
+                    roads[i / kinds.len()],
+                    kinds[i % kinds.len()],
+                    outcome.expect("every cell ran"),
+                )
+            })
+            .collect())
     }
 }
