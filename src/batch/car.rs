@@ -186,8 +186,11 @@ struct Shared<'a, R: ?Sized> {
 /// its mode in its mask (the other lanes hold copies of its first lane's gains and designs, and
 /// their commands are dropped).
 struct ModeLanes<L: Lane, const C: usize> {
-    modes: Vec<(Decentralized<L, AnyController<L>, C>, L::Mask)>,
+    modes: Vec<(CornerControllers<L, C>, L::Mask)>,
 }
+
+/// Every corner's controller of one mode, for the lanes of a group.
+type CornerControllers<L, const C: usize> = Decentralized<L, AnyController<L>, C>;
 
 impl<L: Lane, S: crate::numeric::States<L>, const C: usize> Controller<L, S, [L; C], [L; C]>
     for ModeLanes<L, C>

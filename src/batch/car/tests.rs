@@ -308,7 +308,13 @@ fn mixed_structures_empty_batches_and_missing_isas_are_refused_or_handled() {
     );
     for isa in Isa::ALL.into_iter().filter(|i| !i.is_available()) {
         assert_eq!(
-            run_car_batch_on(isa, &tracks, &timing, &config.limits, &[active.clone()]),
+            run_car_batch_on(
+                isa,
+                &tracks,
+                &timing,
+                &config.limits,
+                std::slice::from_ref(&active)
+            ),
             Err(BatchError::Unavailable(isa))
         );
     }
