@@ -235,9 +235,8 @@ pub fn compare(
     compare_in_lanes(config, kinds, roads, gains_of, out, json, Isa::Scalar)
 }
 
-/// [`compare`] with the runs in the SIMD lanes of `isa` (`--lanes`, `SUSP_ISA`): on each road
-/// the active controllers in one group of lanes, passive on its own (another plant
-/// structure), the groups in parallel; every cell the bits of its scalar run.
+/// [`compare`] with the runs through the batch of `isa` (`--lanes`, `SUSP_ISA`;
+/// [`Config::car_cells`]); every cell the bits of its scalar run.
 pub fn compare_in_lanes(
     config: &Config,
     kinds: &[ControllerKind],

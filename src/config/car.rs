@@ -343,8 +343,9 @@ impl Config {
     }
 
     /// Every (road, controller) cell of a car's comparison, road-major in the order of `kinds`,
-    /// run in the lanes of `isa`: per road one batch of the passive cells and one of the active
-    /// ones (each batch one plant structure), the batches in parallel.
+    /// run through the lanes of `isa` ([`run_car_batch_on`]), the cells in parallel: each cell
+    /// is a batch of its own (one lane, on the narrowest kernel), since its run is the only one
+    /// of its road and mode; the bits are the scalar run's on any kernel.
     pub fn car_cells<const C: usize>(
         &self,
         kinds: &[ControllerKind],
@@ -362,18 +363,13 @@ impl Config {
         [f64; C]: Default,
     {
         let design = self.controller_design();
-        // (road, the cells' indices into `kinds`) per batch
-        let mut batches: Vec<(usize, Vec<usize>)> = Vec::new();
-        for r in 0..roads.len() {
-            for active in [false, true] {
-                let cells: Vec<usize> = (0..kinds.len())
-                    .filter(|&k| kinds[k].is_active() == active)
-                    .collect();
-                if !cells.is_empty() {
-                    batches.push((r, cells));
-                }
-            }
-        }
+        // (road, the cells' indices into `kinds`) per batch: one cell each. A comparison's
+        // cells are distinct (road, mode) pairs, and a group of several modes runs every mode
+        // on every lane: measured on the full car's default comparison (1 thread), the active
+        // modes of a road in one group of 8 lanes took 2.41 s against 2.09 s one at a time
+        let batches: Vec<(usize, Vec<usize>)> = (0..roads.len())
+            .flat_map(|r| (0..kinds.len()).map(move |k| (r, vec![k])))
+            .collect();
         let results: Vec<Result<Vec<Result<Metrics, Divergence>>, BatchError>> = batches
             .par_iter()
             .map(|(r, cells)| {
