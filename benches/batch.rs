@@ -13,6 +13,11 @@
 //!    plants, with the early abandon and the work queue of `DesignProblem`) on 2 threads, on
 //!    the default kernel, as `susp tune --config configs/design-1khz.toml` runs it.
 //!
+//! 5. the full car of `configs/full-car.toml` (issue 26; bump under the left wheels, 3 s,
+//!    dt = Ts = 1e-4 s, metrics): eight runs of fstsmc on eight body masses, and the five
+//!    active modes of `compare` in one group, through the scalar run one after the other and
+//!    through `run_car_batch_on` on every kernel this CPU has.
+//!
 //! Targets (issue 12): 8 lanes >= 4x and 4 lanes >= 2.5x the scalar loop's runs/s; the tune
 //! <= 1.5 s and the sweep of 15 000 runs <= 10 s on 2 cores. Few samples for 2 and 3: one
 //! iteration takes seconds.
@@ -163,6 +168,65 @@ fn compare_uncertainty(c: &mut Criterion) {
     group.finish();
 }
 
+fn full_car(c: &mut Criterion) {
+    use susp::batch::car::{CarLaneSpec, run_car_batch_on};
+    use susp::sim::Nothing;
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/full-car.toml");
+    let config = susp::config::load(Some(&path), &[]).expect("the full car loads");
+    let road = RoadKind::Bump;
+    let tracks = config.wheel_tracks::<4>(road).expect("the bump's tracks");
+    let design = config.controller_design();
+    let fstsmc: Vec<CarLaneSpec<4>> = (0..RUNS)
+        .map(|i| {
+            let mut scenario = config.car_scenario(road, tracks.clone(), ControllerKind::Fstsmc);
+            scenario.car.body.mass_kg = 1150.0 + 30.0 * i as f64;
+            CarLaneSpec::new(&scenario, ControllerKind::Fstsmc, config.gains, &design)
+        })
+        .collect();
+    let modes: Vec<CarLaneSpec<4>> = ControllerKind::ALL
+        .into_iter()
+        .filter(|k| k.is_active())
+        .map(|kind| {
+            let scenario = config.car_scenario(road, tracks.clone(), kind);
+            CarLaneSpec::new(&scenario, kind, config.gains, &design)
+        })
+        .collect();
+    let timing = config.timing_for(road);
+    for (name, lanes) in [("fstsmc_8_bodies", &fstsmc), ("compare_modes", &modes)] {
+        let mut group = c.benchmark_group(format!("batch_full_car_{name}"));
+        group
+            .sample_size(10)
+            .measurement_time(Duration::from_secs(8));
+        group.throughput(Throughput::Elements(lanes.len() as u64));
+        group.bench_function("scalar_loop", |b| {
+            b.iter(|| {
+                for spec in lanes.iter() {
+                    let mut scenario = config.car_scenario(road, tracks.clone(), spec.kind);
+                    scenario.car = spec.car.clone();
+                    let mut controller = config.car_controller(&scenario, spec.kind, &spec.gains);
+                    black_box(
+                        scenario
+                            .run(&mut controller, &mut Nothing)
+                            .expect("settles"),
+                    );
+                }
+            })
+        });
+        for isa in Isa::ALL {
+            if !isa.is_available() {
+                continue;
+            }
+            group.bench_function(format!("lanes_{}_{}", isa.width(), isa.name()), |b| {
+                b.iter(|| {
+                    run_car_batch_on(isa, &tracks, &timing, &config.limits, black_box(lanes))
+                        .expect("runs")
+                })
+            });
+        }
+        group.finish();
+    }
+}
+
 fn design_tune(c: &mut Criterion) {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/design-1khz.toml");
     let config = susp::config::load(Some(&path), &[]).expect("the design case loads");
@@ -191,6 +255,7 @@ criterion_group!(
     runs_per_core,
     default_tune,
     compare_uncertainty,
-    design_tune
+    design_tune,
+    full_car
 );
 criterion_main!(benches);

@@ -297,36 +297,45 @@ impl<S: crate::numeric::States<f64>, const C: usize> Observer<f64, S, [f64; C], 
         if !s.step.is_multiple_of(self.csv.every) {
             return;
         }
-        let body_states = crate::model::car::body_states(C);
-        let body = self.car.body_accel(&s.x);
-        let (seat_z, _) = self.car.seat(&s.x);
-        let row = &mut self.row;
-        row.clear();
-        row.push(s.t_s);
-        row.extend_from_slice(&s.road_m);
-        row.extend((0..body_states).map(|i| s.x[i]));
-        row.extend([
-            seat_z,
-            s.body_accel_m_s2,
-            body.heave_m_s2,
-            body.pitch_rad_s2,
-        ]);
-        if C == 4 {
-            row.push(body.roll_rad_s2);
-        }
-        for c in 0..C {
-            let q = self.car.corner_state(&s.x, c);
-            row.extend(q);
-            row.extend([
-                s.command.valve_v[c],
-                s.command.desired_force_n[c],
-                q[XS] - q[XU],
-                q[XU] - s.road_m[c],
-            ]);
-        }
+        car_row(&self.car, s, &mut self.row);
         let row = std::mem::take(&mut self.row);
         self.csv.push_row(s.step, &row);
         self.row = row;
+    }
+}
+
+/// The row of [`car_columns`] of sample `s` of a run of `car`, into `row` (cleared first): what
+/// [`CarCsv`] writes, and the columns `susp.simulate` returns for a car.
+pub fn car_row<S: crate::numeric::States<f64>, const C: usize>(
+    car: &crate::model::car::CarDynamics<f64, C>,
+    s: &Sample<f64, S, [f64; C], [f64; C]>,
+    row: &mut Vec<f64>,
+) {
+    let body_states = crate::model::car::body_states(C);
+    let body = car.body_accel(&s.x);
+    let (seat_z, _) = car.seat(&s.x);
+    row.clear();
+    row.push(s.t_s);
+    row.extend_from_slice(&s.road_m);
+    row.extend((0..body_states).map(|i| s.x[i]));
+    row.extend([
+        seat_z,
+        s.body_accel_m_s2,
+        body.heave_m_s2,
+        body.pitch_rad_s2,
+    ]);
+    if C == 4 {
+        row.push(body.roll_rad_s2);
+    }
+    for c in 0..C {
+        let q = car.corner_state(&s.x, c);
+        row.extend(q);
+        row.extend([
+            s.command.valve_v[c],
+            s.command.desired_force_n[c],
+            q[XS] - q[XU],
+            q[XU] - s.road_m[c],
+        ]);
     }
 }
 
