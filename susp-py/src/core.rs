@@ -26,8 +26,11 @@ pub use susp::control::ControllerKind;
 pub use susp::control::Gains;
 use susp::control::gains::TUNED_NAMES;
 use susp::metrics::{self, METRICS, Metrics};
+use susp::model::car::{CarDynamics, CarModel};
 use susp::road::RoadKind;
+use susp::road::wheels::WheelTracks;
 use susp::robust::{self, RoadScenarios, UNCERTAIN_NAMES};
+use susp::scenario::car::{CarPlant, CarState};
 use susp::sim::{Divergence, Observer, Sample};
 use susp::tune::abc::CycleRecord;
 use susp::tune::cost::CostSetupError;
@@ -217,14 +220,26 @@ pub fn load_config(source: &ConfigSource, overrides: &[Override]) -> Result<Conf
         }
         ConfigSource::Table(t) => (t.clone(), "the configuration".to_string()),
     };
-    let config = config::from_document(doc, &origin, overrides).map_err(InputError::from_config)?;
-    if config.car.model != susp::model::car::CarModel::Quarter {
-        return Err(InputError::plain(format!(
-            "`vehicle.model` = \"{}\": the Python package runs the quarter car only so far; the half and full car run in `susp simulate` and `susp compare`",
-            config.car.model
-        )));
+    config::from_document(doc, &origin, overrides).map_err(InputError::from_config)
+}
+
+/// An input error naming `vehicle.model` when `config` is a half or full car and `what` (a
+/// function) runs the quarter car only so far; the half and full car also run in `simulate`
+/// and `compare`.
+pub fn quarter_only(config: &Config, what: &str) -> Result<(), InputError> {
+    if config.car.model == CarModel::Quarter {
+        return Ok(());
     }
-    Ok(config)
+    Err(InputError::invalid(
+        "the configuration",
+        vec![Problem {
+            key: "vehicle.model".into(),
+            value: format!("\"{}\"", config.car.model),
+            rule: format!(
+                "{what} runs the quarter car only so far (vehicle.model = \"quarter\"); the half and full car run in susp.simulate, susp.compare and susp.dask.compare_sweep"
+            ),
+        }],
+    ))
 }
 
 /// Where gains come from.
@@ -458,6 +473,7 @@ pub struct SimOutcome {
 /// run, and allocated fallibly: either failing is a [`Failure::Memory`] naming the size and
 /// the arguments (`duration`, `every`) that set it.
 pub fn simulate(config: &Config, gains: &Gains, every: usize) -> Result<SimOutcome, Failure> {
+    quarter_only(config, "the quarter car's simulate")?;
     let road_kind = config.road;
     let timing = config.timing_for(road_kind);
     let (steps, every) = (timing.steps(), every.max(1));
@@ -632,6 +648,7 @@ pub fn tune(
     threads: usize,
     stop: &AtomicBool,
 ) -> Result<TuneOutcome, Failure> {
+    quarter_only(config, "susp.tune")?;
     let settings = &config.tune;
     // the ABC's colony, or DE's / CMA-ES's population if larger
     let colony = settings
@@ -856,6 +873,9 @@ pub fn compare(
     controllers: &[String],
     threads: usize,
 ) -> Result<(Vec<CompareRow>, String), Failure> {
+    if setup.config.car.model != CarModel::Quarter {
+        return compare_car(setup, roads, controllers, threads);
+    }
     let started = std::time::SystemTime::now();
     let (config, fstsmc_gains) = (&setup.config, &setup.gains);
     let controllers = controllers_or_default(config, controllers);
@@ -938,6 +958,7 @@ pub fn robust_chunk(
     stop: usize,
     threads: usize,
 ) -> Result<RobustChunk, Failure> {
+    quarter_only(&setup.config, "susp.robust")?;
     if start > stop {
         return Err(InputError::plain(format!(
             "the draw range must have start <= stop, not {start}..{stop}"
@@ -1273,4 +1294,247 @@ mod tests {
             robust_summary(&whole.cells[0].finite, &whole.cells[0].metrics)
         );
     }
+}
+
+// ---------------------------------------------------------------------------------------------
+// The half and full car
+
+/// Every sample of a car's run, one vector per column of the car's CSV
+/// ([`susp::io::csv_out::car_columns`]).
+#[derive(Debug, Clone, Default)]
+pub struct CarColumns {
+    /// The column names, in CSV order.
+    pub names: Vec<String>,
+    /// One vector per name.
+    pub values: Vec<Vec<f64>>,
+}
+
+/// Streams a car's samples into [`CarColumns`], the rows of its CSV.
+struct CarColumnsObserver<const C: usize> {
+    every: usize,
+    car: CarDynamics<f64, C>,
+    row: Vec<f64>,
+    columns: CarColumns,
+}
+
+impl<S: susp::numeric::States<f64>, const C: usize> Observer<f64, S, [f64; C], [f64; C]>
+    for CarColumnsObserver<C>
+{
+    fn observe(&mut self, s: &Sample<f64, S, [f64; C], [f64; C]>) {
+        if s.step % self.every != 0 {
+            return;
+        }
+        susp::io::csv_out::car_row(&self.car, s, &mut self.row);
+        for (column, &v) in self.columns.values.iter_mut().zip(&self.row) {
+            column.push(v);
+        }
+    }
+}
+
+/// A finished (or diverged) run of a half or full car.
+#[derive(Debug, Clone)]
+pub struct CarSimOutcome {
+    /// What it was run with.
+    pub settings: RunSettings,
+    /// The model's name (`half`, `full`).
+    pub model: &'static str,
+    /// Every `every`-th sample (up to the divergence, if any).
+    pub columns: CarColumns,
+    /// The metrics by key in the order of [`car_metric_keys`], or where the run diverged.
+    pub metrics: Result<Vec<(&'static str, f64)>, DivergenceInfo>,
+}
+
+/// The metric keys of a run of `model`, in table order ([`susp::metrics::car::rows`]).
+pub fn car_metric_keys(model: CarModel) -> Vec<&'static str> {
+    susp::metrics::car::rows(model)
+        .into_iter()
+        .map(|i| i.key)
+        .collect()
+}
+
+/// The metrics of a car's run by key, in the order of its rows.
+fn car_entries(model: CarModel, m: &Metrics) -> Vec<(&'static str, f64)> {
+    susp::metrics::car::rows(model)
+        .into_iter()
+        .map(|i| (i.key, (i.get)(m)))
+        .collect()
+}
+
+/// The configured controller on the configured road on the half or full car of `config`,
+/// every `every`-th sample kept: the run of `susp simulate --config` for that controller
+/// (its `<road>-<controller>.csv`, its metrics).
+pub fn simulate_car(
+    config: &Config,
+    gains: &Gains,
+    every: usize,
+) -> Result<CarSimOutcome, Failure> {
+    if let Some(problem) = config.car_support_problem("susp.simulate") {
+        return Err(InputError::plain(problem).into());
+    }
+    match config.car.model {
+        CarModel::Half => simulate_car_on::<2>(config, gains, every),
+        CarModel::Full => simulate_car_on::<4>(config, gains, every),
+        CarModel::Quarter => unreachable!("the quarter car runs in `simulate`"),
+    }
+}
+
+fn simulate_car_on<const C: usize>(
+    config: &Config,
+    gains: &Gains,
+    every: usize,
+) -> Result<CarSimOutcome, Failure>
+where
+    CarDynamics<f64, C>: CarPlant<C>,
+    WheelTracks<C>: susp::road::WheelRoad<[f64; C]>,
+    [f64; C]: Default,
+    susp::control::decentralized::Decentralized<f64, susp::control::AnyController, C>:
+        susp::sim::Controller<f64, CarState<C>, [f64; C], [f64; C]>,
+{
+    let model = config.car.model;
+    let road_kind = config.road;
+    let kind = config.controller;
+    let timing = config.timing_for(road_kind);
+    let names = susp::io::csv_out::car_columns(model);
+    let (steps, every) = (timing.steps(), every.max(1));
+    let rows = Columns::rows(steps, every);
+    let bytes = (rows as u64).saturating_mul(names.len() as u64 * 8);
+    let what = || {
+        format!(
+            "the run's {} columns of {rows} rows (duration = {} s at dt = {} s, every = {every}; \
+             shorten `duration` or keep fewer rows with a larger `every`)",
+            names.len(),
+            timing.duration_s,
+            timing.dt_s,
+        )
+    };
+    memory::check(&what(), bytes).map_err(Failure::Memory)?;
+    let mut values = Vec::with_capacity(names.len());
+    for _ in 0..names.len() {
+        let mut column = Vec::new();
+        column.try_reserve_exact(rows).map_err(|_| {
+            Failure::Memory(format!(
+                "{} need {}, which could not be allocated (nothing was run)",
+                what(),
+                memory::describe(bytes)
+            ))
+        })?;
+        values.push(column);
+    }
+    let tracks = config
+        .wheel_tracks::<C>(road_kind)
+        .map_err(InputError::plain)?;
+    let scenario = config.car_scenario(road_kind, tracks, kind);
+    let mut observer = CarColumnsObserver {
+        every,
+        car: scenario.dynamics(),
+        row: Vec::with_capacity(names.len()),
+        columns: CarColumns {
+            names: names.clone(),
+            values,
+        },
+    };
+    let mut controller = config.car_controller(&scenario, kind, gains);
+    let result = scenario.run(&mut controller, &mut observer);
+    Ok(CarSimOutcome {
+        settings: RunSettings {
+            road: road_kind.name(),
+            controller: kind.name(),
+            dt_s: scenario.timing.dt_s,
+            ts_s: scenario.timing.ts_s,
+            duration_s: scenario.timing.duration_s,
+            road_seed: (road_kind == RoadKind::Random).then_some(config.random.seed),
+        },
+        model: model.name(),
+        columns: observer.columns,
+        metrics: result
+            .map(|m| car_entries(model, &m))
+            .map_err(|d| DivergenceInfo::from(&d)),
+    })
+}
+
+/// Every controller on every road on the half or full car (road-major, passive first), in the
+/// SIMD lanes of this CPU: the cells of `susp compare --config` (its compare.csv, the same
+/// bits with any lanes). Returns the rows (metrics keyed as [`car_metric_keys`]) and the
+/// call's record.
+pub fn compare_car(
+    setup: &Setup,
+    roads: &[String],
+    controllers: &[String],
+    threads: usize,
+) -> Result<(Vec<CompareRow>, String), Failure> {
+    let started = std::time::SystemTime::now();
+    let (config, fstsmc_gains) = (&setup.config, &setup.gains);
+    if let Some(problem) = config.car_support_problem("susp.compare") {
+        return Err(InputError::plain(problem).into());
+    }
+    let controllers = controllers_or_default(config, controllers);
+    let (road_kinds, kinds) = roads_and_controllers(roads, &controllers, true)?;
+    check_actuator(config, &kinds)?;
+    let isa = Isa::detect();
+    let model = config.car.model;
+    let gains_of = |kind| gains_of(config, fstsmc_gains, kind);
+    let (cells, threads) = on_pool(threads, || -> Result<_, Failure> {
+        let cells = match model {
+            CarModel::Half => car_cells::<2>(config, &road_kinds, &kinds, &gains_of, isa)?,
+            CarModel::Full => car_cells::<4>(config, &road_kinds, &kinds, &gains_of, isa)?,
+            CarModel::Quarter => unreachable!("the quarter car runs in `compare`"),
+        };
+        Ok((cells, rayon::current_num_threads()))
+    })??;
+    let record = provenance(
+        "compare",
+        config,
+        fstsmc_gains,
+        road_seeds(config, &road_kinds),
+        isa,
+        threads,
+        started,
+    );
+    let rows = cells
+        .into_iter()
+        .map(|(road, kind, outcome)| CompareRow {
+            road: road.name(),
+            controller: kind.name(),
+            metrics: outcome
+                .map(|m| car_entries(model, &m))
+                .map_err(|d| DivergenceInfo::from(&d)),
+        })
+        .collect();
+    Ok((rows, record))
+}
+
+fn car_cells<const C: usize>(
+    config: &Config,
+    roads: &[RoadKind],
+    kinds: &[ControllerKind],
+    gains_of: &(dyn Fn(ControllerKind) -> Gains + Sync),
+    isa: Isa,
+) -> Result<Vec<susp::config::car::CarCellOutcome>, Failure>
+where
+    CarDynamics<f64, C>: CarPlant<C>,
+    CarDynamics<susp::numeric::V<2>, C>: susp::model::Dynamics<
+            susp::numeric::V<2>,
+            Input = [susp::numeric::V<2>; C],
+            Heights = [f64; C],
+        >,
+    CarDynamics<susp::numeric::V<4>, C>: susp::model::Dynamics<
+            susp::numeric::V<4>,
+            Input = [susp::numeric::V<4>; C],
+            Heights = [f64; C],
+        >,
+    CarDynamics<susp::numeric::V<8>, C>: susp::model::Dynamics<
+            susp::numeric::V<8>,
+            Input = [susp::numeric::V<8>; C],
+            Heights = [f64; C],
+        >,
+    WheelTracks<C>: susp::road::WheelRoad<[f64; C]>,
+    [f64; C]: Default,
+{
+    let mut tracks = Vec::with_capacity(roads.len());
+    for &road in roads {
+        tracks.push(config.wheel_tracks::<C>(road).map_err(InputError::plain)?);
+    }
+    config
+        .car_cells(kinds, roads, &tracks, gains_of, isa)
+        .map_err(|e| Failure::Failed(e.to_string()))
 }

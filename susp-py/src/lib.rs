@@ -245,6 +245,9 @@ fn simulate<'py>(
     let s = read_setup(config, config_path, &overrides, gains).map_err(|e| config_error(py, e))?;
     let started = std::time::SystemTime::now();
     let config = s.config_for(s.config.controller);
+    if config.car.model != susp::model::car::CarModel::Quarter {
+        return simulate_car(py, &config, &s.gains, every, started);
+    }
     let outcome = py
         .detach(|| core::simulate(&config, &s.gains, every))
         .map_err(|e| failure(py, e))?;
@@ -296,6 +299,91 @@ fn simulate<'py>(
         }
     }
     Ok(out)
+}
+
+/// [`simulate`] on the half or full car: the same dict, with "model" in the settings, the
+/// car's columns (those of its CSV) and its metrics (`susp.car_metrics(model)`).
+fn simulate_car<'py>(
+    py: Python<'py>,
+    config: &core::Config,
+    gains: &core::Gains,
+    every: usize,
+    started: std::time::SystemTime,
+) -> PyResult<Bound<'py, PyDict>> {
+    let outcome = py
+        .detach(|| core::simulate_car(config, gains, every))
+        .map_err(|e| failure(py, e))?;
+    let out = PyDict::new(py);
+    let settings = PyDict::new(py);
+    let st = &outcome.settings;
+    settings.set_item("model", outcome.model)?;
+    settings.set_item("road", st.road)?;
+    settings.set_item("controller", st.controller)?;
+    settings.set_item("dt_s", st.dt_s)?;
+    settings.set_item("ts_s", st.ts_s)?;
+    settings.set_item("duration_s", st.duration_s)?;
+    settings.set_item("road_seed", st.road_seed)?;
+    settings.set_item("gains", gains_dict(py, gains)?)?;
+    out.set_item("settings", settings)?;
+    let columns = PyDict::new(py);
+    for (name, values) in outcome.columns.names.iter().zip(outcome.columns.values) {
+        columns.set_item(name, PyArray1::from_vec(py, values))?;
+    }
+    out.set_item("columns", columns)?;
+    let seeds = st
+        .road_seed
+        .map(|seed| vec![("road.random.seed".to_string(), seed)])
+        .unwrap_or_default();
+    let record = core::provenance(
+        "simulate",
+        config,
+        gains,
+        seeds,
+        core::Isa::Scalar,
+        1,
+        started,
+    );
+    out.set_item("provenance", record)?;
+    match &outcome.metrics {
+        Ok(m) => {
+            out.set_item("metrics", metrics_dict(py, m)?)?;
+            out.set_item("divergence", py.None())?;
+        }
+        Err(d) => {
+            out.set_item("metrics", py.None())?;
+            out.set_item("divergence", divergence_dict(py, d)?)?;
+        }
+    }
+    Ok(out)
+}
+
+/// The metric keys of a run of `model` ("quarter", "half", "full"), in table order.
+#[pyfunction]
+fn car_metrics(model: &str) -> PyResult<Vec<&'static str>> {
+    let kind = susp::model::car::CarModel::from_name(model).ok_or_else(|| {
+        pyo3::exceptions::PyValueError::new_err(format!(
+            "model = {model:?}: must be one of {}",
+            susp::model::car::CarModel::NAMES.join(", ")
+        ))
+    })?;
+    Ok(core::car_metric_keys(kind))
+}
+
+/// The columns of a run of `model`, in the order of its CSV.
+#[pyfunction]
+fn car_columns(model: &str) -> PyResult<Vec<String>> {
+    let kind = susp::model::car::CarModel::from_name(model).ok_or_else(|| {
+        pyo3::exceptions::PyValueError::new_err(format!(
+            "model = {model:?}: must be one of {}",
+            susp::model::car::CarModel::NAMES.join(", ")
+        ))
+    })?;
+    Ok(match kind {
+        susp::model::car::CarModel::Quarter => {
+            core::COLUMNS.iter().map(|c| c.to_string()).collect()
+        }
+        _ => susp::io::csv_out::car_columns(kind),
+    })
 }
 
 /// Reads and validates a configuration and gains without running anything (raises
@@ -590,6 +678,8 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
         core::semi_active_controller_names(),
     )?;
     m.add_function(wrap_pyfunction!(check, m)?)?;
+    m.add_function(wrap_pyfunction!(car_metrics, m)?)?;
+    m.add_function(wrap_pyfunction!(car_columns, m)?)?;
     m.add_function(wrap_pyfunction!(simulate, m)?)?;
     m.add_function(wrap_pyfunction!(tune, m)?)?;
     m.add_function(wrap_pyfunction!(compare, m)?)?;

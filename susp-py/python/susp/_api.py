@@ -261,8 +261,10 @@ def simulate(
     *,
     every: int = 1,
     **overrides: Any,
-) -> Run:
-    """Runs one controller on one road: ``susp simulate`` without the files.
+) -> Run | CarRun:
+    """Runs one controller on one road: ``susp simulate`` without the files. On a half or
+    full car (``config={"vehicle": {"model": "full"}}``, or configs/full-car.toml) it returns
+    a :class:`CarRun` with the columns of the car's CSV.
 
     Args:
         road: ``bump``, ``two-bumps`` or ``random``; ``None`` keeps the config's ``road.kind``
@@ -290,12 +292,98 @@ def simulate(
     out = _native.simulate(
         text, path, _overrides("simulate", _SIMULATE_KEYS, given), _gains_source(gains), every
     )
-    run = Run(out["columns"], out["metrics"], out["settings"], json.loads(out["provenance"]))
+    kind = CarRun if out["settings"].get("model") in ("half", "full") else Run
+    run = kind(out["columns"], out["metrics"], out["settings"], json.loads(out["provenance"]))
     divergence = out["divergence"]
     if divergence is not None:
         message = f"{run.controller} on the {run.road} road: {divergence['message']}"
         raise DivergenceError(message, divergence, run)
     return run
+
+
+class CarRun:
+    """One run of the half or full car (``[vehicle] model = "half" | "full"``): every column of
+    the CLI's CSV of that run as numpy float64 arrays (SI units), by name, and its metrics.
+
+    Attributes:
+        model: ``"half"`` or ``"full"``.
+        columns: every column by name, in CSV order (:func:`car_columns`): ``t``, the road
+            under each wheel ``xr_<corner>``, the body's ``z``, ``vz``, ``theta``,
+            ``omega_theta`` (and ``phi``, ``omega_phi``), the seat's ``seat_z`` and
+            ``seat_acc``, ``heave_acc``, ``pitch_acc`` (and ``roll_acc``), then per corner
+            ``xs``, ``vs``, ``xu``, ``vu``, ``fa``, ``xv``, ``u``, ``fd``, ``susp_defl``,
+            ``tire_defl`` with the corner's suffix (``_f``, ``_r``; ``_fl``, ``_fr``, ``_rl``,
+            ``_rr``). Each is also an attribute (``run.seat_acc``, ``run.xu_fl``).
+        metrics: every metric of the run by key (:func:`car_metrics` of the model: the quarter
+            car's rows at the seat and the worst corner, then the body's and each corner's),
+            or ``None`` for the partial run of a :class:`DivergenceError`.
+        settings: ``model``, road, controller, ``dt_s``, ``ts_s``, ``duration_s``,
+            ``road_seed`` and the gains used (the same at every corner).
+        provenance: as :attr:`Run.provenance`.
+    """
+
+    def __init__(
+        self,
+        columns: Mapping[str, np.ndarray],
+        metrics: dict[str, float] | None,
+        settings: dict[str, Any],
+        provenance: dict[str, Any] | None = None,
+    ):
+        model = settings.get("model")
+        expected = tuple(_native.car_columns(model)) if model in ("half", "full") else None
+        if expected is None or tuple(columns) != expected:
+            raise ValueError(
+                f"a run of the {model!r} car needs the columns {expected}, got {tuple(columns)}"
+            )
+        self.columns = dict(columns)
+        self.metrics = metrics
+        self.settings = settings
+        self.provenance = provenance
+
+    def __getattr__(self, name: str) -> np.ndarray:
+        columns = self.__dict__.get("columns", {})
+        if name in columns:
+            return columns[name]
+        raise AttributeError(f"a run of the car has no column or attribute {name!r}")
+
+    @property
+    def model(self) -> str:
+        return self.settings["model"]
+
+    @property
+    def road(self) -> str:
+        return self.settings["road"]
+
+    @property
+    def controller(self) -> str:
+        return self.settings["controller"]
+
+    def to_frame(self) -> Any:
+        """The columns as a pandas DataFrame (needs pandas)."""
+        import pandas as pd
+
+        return pd.DataFrame(self.columns)
+
+    def __len__(self) -> int:
+        return len(self.columns["t"])
+
+    def __repr__(self) -> str:
+        state = "diverged" if self.metrics is None else "finished"
+        return (
+            f"CarRun({self.model} car, {self.controller} on the {self.road} road, "
+            f"{len(self)} samples, dt = {self.settings['dt_s']} s, {state})"
+        )
+
+
+def car_metrics(model: str) -> tuple[str, ...]:
+    """The metric keys of a run of ``model`` (``"quarter"``, ``"half"``, ``"full"``), in the
+    order of the CLI's tables and compare.csv."""
+    return tuple(_native.car_metrics(model))
+
+
+def car_columns(model: str) -> tuple[str, ...]:
+    """The columns of a run of ``model``, in the order of the CLI's CSV."""
+    return tuple(_native.car_columns(model))
 
 
 # ---------------------------------------------------------------------------------------------
@@ -439,6 +527,10 @@ def compare(
             DataFrame when pandas can be imported.
         **overrides: ``dt``, ``ts``, ``duration``, ``road_seed``, ``actuator``.
 
+    On a half or full car the runs are those of ``susp compare --config`` on that car, in the
+    SIMD lanes of this CPU (the same bits as one at a time), with the car's metrics
+    (:func:`car_metrics`).
+
     Returns:
         One row per road and controller: ``road``, ``controller``, every metric (NaN for a run
         that diverged) and ``diverged`` (the divergence's message, or ``None``). Where the
@@ -459,8 +551,13 @@ def compare(
     provenance = json.loads(out["provenance"])
     table = Rows()
     table.provenance = provenance
+    keys = METRICS
     for row in out["rows"]:
-        metrics = row["metrics"] or dict.fromkeys(METRICS, float("nan"))
+        if row["metrics"] is not None:
+            keys = tuple(row["metrics"])
+            break
+    for row in out["rows"]:
+        metrics = row["metrics"] or dict.fromkeys(keys, float("nan"))
         divergence = row["divergence"]
         table.append(
             {

@@ -26,6 +26,12 @@ def check(
 ) -> None:
     """Raises ConfigError when the configuration or the gains are invalid."""
 
+def car_metrics(model: str) -> list[str]:
+    """The metric keys of a run of the model ("quarter", "half", "full"), in table order."""
+
+def car_columns(model: str) -> list[str]:
+    """The columns of a run of the model, in CSV order."""
+
 def simulate(
     config: str | dict[str, Any] | None,
     config_path: str | None,

@@ -10,6 +10,8 @@ worker or the order the tasks finish in:
   ``a..b`` generates the stream up to ``b`` and keeps ``a..b``, so the joined ranges are the
   draws of ``susp.robust(N, seed=...)``, run by run.
 - :func:`tune_many` tunes design ``i`` with the search seed ``seed + i``.
+- :func:`compare_sweep` runs :func:`susp.compare` once per random-road seed, on the quarter,
+  half or full car.
 
 Configuration files are read here, on the client, and sent as text, so workers need no shared
 file system.
@@ -31,17 +33,22 @@ import distributed
 
 from . import _native
 from ._api import (
+    _SWEEP_KEYS,
     ConfigLike,
     GainsLike,
     RobustResult,
     TuneResult,
+    _config_source,
+    _gains_source,
+    _overrides,
     _robust_args,
     _robust_result,
     _tune_args,
     _tune_native,
 )
+from ._api import compare as _compare
 
-__all__ = ["robust_sweep", "tune_many"]
+__all__ = ["compare_sweep", "robust_sweep", "tune_many"]
 
 
 def _worker_address() -> str:
@@ -123,3 +130,54 @@ def tune_many(
         _native.check(**args)
     futures = client.map(_tune_task, tasks, pure=False)
     return client.gather(futures)
+
+
+def _compare_task(args: dict[str, Any], seed: int) -> tuple[int, str, Any]:
+    rows = _compare_native(args, seed, threads=1)
+    return seed, _worker_address(), rows
+
+
+def _compare_native(args: dict[str, Any], seed: int, threads: int) -> list[dict[str, Any]]:
+    return _compare(**args, road_seed=seed, threads=threads, as_frame=False)
+
+
+def compare_sweep(
+    client: distributed.Client,
+    seeds: Sequence[int],
+    roads: str | Iterable[str] | None = None,
+    controllers: str | Iterable[str] | None = None,
+    config: ConfigLike = None,
+    gains: GainsLike = None,
+    **overrides: Any,
+) -> dict[int, list[dict[str, Any]]]:
+    """:func:`susp.compare` once per random-road seed of ``seeds``, one task per seed over the
+    workers of ``client``, on the quarter, half or full car of ``config``: ``{seed: rows}``,
+    each the same rows, bit for bit, as ``susp.compare(roads, controllers, config, gains,
+    road_seed=seed, as_frame=False, **overrides)`` (each task on one thread; the results do
+    not depend on it). ``rows.worker`` names the worker that ran them.
+
+    The configuration is read here (a path becomes its text) and checked before any task
+    starts, so a bad key raises ``susp.ConfigError`` on the client.
+    """
+    if "road_seed" in overrides:
+        raise TypeError("compare_sweep() takes the random road's seeds as `seeds`")
+    seeds = list(seeds)
+    for seed in seeds:
+        if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed < 2**64:
+            raise ValueError(f"every seed must be an int in [0, 2^64), not {seed!r}")
+    # the file's text travels to the workers (no shared file system needed)
+    text, path = _config_source(config)
+    _native.check(text, path, _overrides("compare_sweep", _SWEEP_KEYS, overrides), _gains_source(gains))
+    args = {
+        "roads": roads,
+        "controllers": controllers,
+        "config": text,
+        "gains": gains,
+        **overrides,
+    }
+    futures = client.map(_compare_task, [args] * len(seeds), seeds, pure=False)
+    out: dict[int, list[dict[str, Any]]] = {}
+    for seed, worker, rows in client.gather(futures):
+        rows.worker = worker
+        out[seed] = rows
+    return out
