@@ -12,6 +12,7 @@ use rayon::prelude::*;
 
 use super::output::{emit, note};
 use super::{InputError, RunFailed};
+use crate::batch::Isa;
 use crate::config::Config;
 use crate::config::car::AxleGains;
 use crate::control::{ControllerKind, Gains};
@@ -21,7 +22,9 @@ use crate::io::figure::car::{CarRunTrace, car_figure};
 use crate::io::report::{metrics_csv_of, metrics_table_of};
 use crate::metrics::car::rows;
 use crate::metrics::{self, MetricInfo, Metrics, fmt_num};
+use crate::model::Dynamics;
 use crate::model::car::{CarDynamics, CarModel};
+use crate::numeric::V;
 use crate::road::RoadKind;
 use crate::road::wheels::WheelTracks;
 use crate::scenario::car::{CarPlant, CarScenario};
@@ -33,20 +36,10 @@ const TRACE_POINTS: usize = crate::comparison::TRACE_POINTS;
 
 /// What a car's command refuses: what only the quarter car has so far.
 pub fn check_supported(config: &Config, what: &str) -> Result<(), InputError> {
-    let model = config.car.model;
-    if config.preview.time_s > 0.0 {
-        return Err(InputError(format!(
-            "`preview.time_s` = {}: road preview runs on the quarter car only (vehicle.model = \"quarter\"); with vehicle.model = \"{model}\" {what} has no preview yet",
-            config.preview.time_s
-        )));
+    match config.car_support_problem(what) {
+        Some(problem) => Err(InputError(problem)),
+        None => Ok(()),
     }
-    if model == CarModel::Half && config.car.side != crate::road::wheels::Side::Both {
-        return Err(InputError(format!(
-            "`road.side` = \"{}\": the half car is one side of the car on one track, so a bump hits it whole; a one-side bump needs vehicle.model = \"full\"",
-            config.car.side.name()
-        )));
-    }
-    Ok(())
 }
 
 /// One finished run of a car.
@@ -247,10 +240,35 @@ pub fn compare(
     out: &Path,
     json: bool,
 ) -> anyhow::Result<()> {
+    compare_in_lanes(
+        config,
+        kinds,
+        roads,
+        gains_of,
+        sweep,
+        out,
+        json,
+        Isa::Scalar,
+    )
+}
+
+/// [`compare`] with the runs through the batch of `isa` (`--lanes`, `SUSP_ISA`;
+/// [`Config::car_cells`]); every cell the bits of its scalar run.
+#[allow(clippy::too_many_arguments)]
+pub fn compare_in_lanes(
+    config: &Config,
+    kinds: &[ControllerKind],
+    roads: &[RoadKind],
+    gains_of: &(dyn Fn(ControllerKind) -> AxleGains + Sync),
+    sweep: Option<SweepArgs>,
+    out: &Path,
+    json: bool,
+    isa: Isa,
+) -> anyhow::Result<()> {
     check_supported(config, "compare")?;
     match config.car.model {
-        CarModel::Half => compare_on::<2>(config, kinds, roads, gains_of, sweep, out, json),
-        CarModel::Full => compare_on::<4>(config, kinds, roads, gains_of, sweep, out, json),
+        CarModel::Half => compare_on::<2>(config, kinds, roads, gains_of, sweep, out, json, isa),
+        CarModel::Full => compare_on::<4>(config, kinds, roads, gains_of, sweep, out, json, isa),
         CarModel::Quarter => unreachable!("the quarter car runs in `compare`"),
     }
 }
@@ -262,6 +280,7 @@ struct CarCell {
     outcome: Result<Metrics, Divergence>,
 }
 
+#[allow(clippy::too_many_arguments)]
 fn compare_on<const C: usize>(
     config: &Config,
     kinds: &[ControllerKind],
@@ -270,9 +289,13 @@ fn compare_on<const C: usize>(
     sweep: Option<SweepArgs>,
     out: &Path,
     json: bool,
+    isa: Isa,
 ) -> anyhow::Result<()>
 where
     CarDynamics<f64, C>: CarPlant<C>,
+    CarDynamics<V<2>, C>: Dynamics<V<2>, Input = [V<2>; C], Heights = [f64; C]>,
+    CarDynamics<V<4>, C>: Dynamics<V<4>, Input = [V<4>; C], Heights = [f64; C]>,
+    CarDynamics<V<8>, C>: Dynamics<V<8>, Input = [V<8>; C], Heights = [f64; C]>,
     WheelTracks<C>: crate::road::WheelRoad<[f64; C]>,
     [f64; C]: Default,
 {
@@ -286,19 +309,14 @@ where
                 .map_err(|e| InputError(e.to_string()))?,
         );
     }
-    let jobs: Vec<(usize, ControllerKind)> = (0..roads.len())
-        .flat_map(|r| kinds.iter().map(move |&k| (r, k)))
-        .collect();
-    let cells: Vec<CarCell> = jobs
-        .par_iter()
-        .map(|&(r, kind)| {
-            let scenario: CarScenario<C> = config.car_scenario(roads[r], tracks[r].clone(), kind);
-            let mut controller = config.car_controller_axles(&scenario, kind, &gains_of(kind));
-            CarCell {
-                road: roads[r],
-                kind,
-                outcome: scenario.run(&mut controller, &mut Nothing),
-            }
+    let cells: Vec<CarCell> = config
+        .car_cells(kinds, roads, &tracks, gains_of, isa)
+        .map_err(|e| RunFailed(e.to_string()))?
+        .into_iter()
+        .map(|(road, kind, outcome)| CarCell {
+            road,
+            kind,
+            outcome,
         })
         .collect();
     let rows = rows(model);

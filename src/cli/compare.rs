@@ -159,8 +159,9 @@ pub fn run(args: &CompareArgs) -> anyhow::Result<()> {
                 &config.car.rear_gains.unwrap_or(config.gains),
             ),
         };
+        let isa = args.lanes.isa()?;
         return pool.install(|| {
-            super::car::compare(
+            super::car::compare_in_lanes(
                 &config,
                 &kinds,
                 &roads,
@@ -172,6 +173,7 @@ pub fn run(args: &CompareArgs) -> anyhow::Result<()> {
                 }),
                 &args.common.out,
                 args.common.json,
+                isa,
             )
         });
     }
