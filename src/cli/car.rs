@@ -347,6 +347,9 @@ where
         None => None,
     };
     let mut md = compare_markdown(config, roads, kinds, &cells, &rows, &tracks);
+    if C == 2 && roads.contains(&RoadKind::Random) {
+        md.push_str(&half_car_distances(config, &cells));
+    }
     if let (Some(robust), Some(args)) = (&robust, sweep) {
         written.push(
             atomic::write_bytes(
@@ -430,6 +433,64 @@ fn compare_csv(cells: &[CarCell], rows: &[&MetricInfo]) -> String {
     text
 }
 
+/// The half car's distances to its H2 limit on the random road
+/// ([`crate::analysis::car::HalfCarH2`], the wheelbase delay at the default Pade order): each
+/// active run's unweighted seat vibration total against the least any controller reaches at
+/// that run's own corner-mean RMS tyre load and deflection. Empty when the road is not w = 2.
+fn half_car_distances(config: &Config, cells: &[CarCell]) -> String {
+    use crate::analysis::RmsBounds;
+    use crate::analysis::car::{DEFAULT_PADE_ORDER, HalfCarH2};
+    use crate::metrics::car::K_PITCH_M_RAD;
+    let Ok(h2) = HalfCarH2::new(
+        &config.car::<2>(ControllerKind::Lqr),
+        &config.random,
+        DEFAULT_PADE_ORDER,
+    ) else {
+        return String::new();
+    };
+    let runs: Vec<(ControllerKind, &Metrics)> = cells
+        .iter()
+        .filter(|c| c.road == RoadKind::Random)
+        .filter_map(|c| c.outcome.as_ref().ok().map(|m| (c.kind, m)))
+        .collect();
+    let rows: Vec<String> = runs
+        .par_iter()
+        .map(|&(kind, m)| {
+            let Some(car) = m.car else {
+                return String::new();
+            };
+            let qm = |v: [f64; 4]| ((v[0] * v[0] + v[1] * v[1]) / 2.0).sqrt();
+            let measured = (m.rms_body_accel_m_s2.powi(2)
+                + (K_PITCH_M_RAD * car.rms_pitch_accel_rad_s2).powi(2))
+            .sqrt();
+            let bounds = RmsBounds {
+                tyre_load_ratio: qm(car.rms_tire_load_ratio),
+                deflection_m: qm(car.rms_susp_defl_m),
+            };
+            match h2.least_vibration(&bounds) {
+                Ok(limit) => format!(
+                    "| {kind} | {} | {} | {} | {} | {:+.1} % |\n",
+                    fmt_num(measured),
+                    fmt_num(bounds.tyre_load_ratio),
+                    fmt_num(bounds.deflection_m),
+                    fmt_num(limit.rms.vibration_total_m_s2),
+                    100.0 * (measured / limit.rms.vibration_total_m_s2 - 1.0)
+                ),
+                Err(e) => format!(
+                    "| {kind} | {} | {} | {} | - | not computed: {e} |\n",
+                    fmt_num(measured),
+                    fmt_num(bounds.tyre_load_ratio),
+                    fmt_num(bounds.deflection_m)
+                ),
+            }
+        })
+        .collect();
+    format!(
+        "\n## Distance to the half car's H2 limit (random road)\n\nEach run's unweighted seat vibration total sqrt(a_seat^2 + (0.40 pitch'')^2) against the least any controller that knows the car's state reaches at the run's own quadratic-mean RMS tyre load and deflection of its two corners (`susp limit`; the wheelbase delay as the [{DEFAULT_PADE_ORDER}/{DEFAULT_PADE_ORDER}] Pade approximant; see docs/models.md).\n\n| controller | measured [m/s^2] | tyre load ratio | deflection [m] | limit [m/s^2] | distance |\n|---|---:|---:|---:|---:|---:|\n{}",
+        rows.concat()
+    )
+}
+
 /// `compare.md` of a car: per road, the rows against the controllers, each active value with
 /// its improvement over passive.
 fn compare_markdown<const C: usize>(
@@ -442,7 +503,7 @@ fn compare_markdown<const C: usize>(
 ) -> String {
     let model = config.car.model;
     let mut md = format!(
-        "# Controller comparison, {model} car\n\nEvery corner runs its own controller and force loop on its own states (decentralized). The body rows are at the driver's seat; the suspension, tyre and valve rows are the worst corner's. Each active cell: value (improvement over passive in %, positive = lower than passive).\n"
+        "# Controller comparison, {model} car\n\nEvery corner runs its own controller and force loop on its own states (decentralized), except lqr: one gain on the whole car's state, each corner's force through its own loop (`[controller] lqr = \"centralized\"`, the default). The body rows are at the driver's seat; the suspension, tyre and valve rows are the worst corner's. Each active cell: value (improvement over passive in %, positive = lower than passive).\n"
     );
     for (r, &road) in roads.iter().enumerate() {
         let timing = config.timing_for(road);

@@ -107,6 +107,11 @@ pub struct LimitArgs {
     /// limit-preview.png (or .svg, --format).
     #[arg(long)]
     pub preview_curve: bool,
+    /// The half car's wheelbase delay as the [n/n] Pade approximant of this order (1 to 16;
+    /// the limit is also computed at order 16 and its difference shown).
+    #[arg(long, value_name = "N", default_value_t = crate::analysis::car::DEFAULT_PADE_ORDER as u64,
+          value_parser = clap::value_parser!(u64).range(1..=16))]
+    pub pade_order: u64,
     #[command(flatten)]
     pub common: CommonArgs,
 }
@@ -116,6 +121,9 @@ pub fn run(args: &LimitArgs) -> anyhow::Result<()> {
     let started = Instant::now();
     let started_at = std::time::SystemTime::now();
     let (config, fstsmc_gains, tuned_loop) = load(args)?;
+    if config.car.model != crate::model::car::CarModel::Quarter {
+        return super::limit_car::run(args, &config);
+    }
     let problem = H2Problem::new(&config.vehicle, &config.random).map_err(|e| match e {
         AnalysisError::UnsupportedWaviness { .. } => InputError(format!(
             "{e}; set road.random.w = 2 for `susp limit` (other waviness: not computed)"
@@ -378,7 +386,6 @@ fn load(args: &LimitArgs) -> anyhow::Result<(Config, Gains, Option<TunedLoop>)> 
         ..Overrides::default()
     };
     let loaded = load_config_with_tuned_loop(&args.common, overrides, args.gains.as_deref())?;
-    super::quarter_car_only(&loaded.0, "limit")?;
     Ok(loaded)
 }
 

@@ -354,7 +354,9 @@ pub fn run(args: &ResponseArgs) -> anyhow::Result<()> {
     };
     let (config, file_gains, tuned_loop) =
         load_config_with_tuned_loop(&args.common, overrides, args.gains.as_deref())?;
-    super::quarter_car_only(&config, "response")?;
+    if config.car.model != crate::model::car::CarModel::Quarter {
+        return super::response_car::run(args, &config);
+    }
     let kinds = if config.actuator_kind == crate::model::ActuatorKind::SemiActive {
         super::with_passive_first(&args.controllers, &[ControllerKind::Skyhook])
     } else {

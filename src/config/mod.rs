@@ -524,9 +524,17 @@ pub fn from_table(doc: &Table) -> Result<Config, Vec<Problem>> {
         ));
     }
     // the car's lqr: one gain on the whole car, or the quarter car's at every corner
-    let lqr_centralized = s
-        .opt_choice("lqr", &car::LQR_STRUCTURES, &mut p)
-        .is_none_or(|n| n == car::LQR_STRUCTURES[0]);
+    let lqr_structure = s.opt_choice("lqr", &car::LQR_STRUCTURES, &mut p);
+    if let Some(given) = &lqr_structure
+        && model == CarModel::Quarter
+    {
+        p.push(Problem {
+            key: s.key_path("lqr"),
+            value: format!("\"{given}\""),
+            rule: "is the half and full car's (one gain on the whole car or one per corner); the quarter car has one corner: remove it or set vehicle.model = \"half\" or \"full\"".into(),
+        });
+    }
+    let lqr_centralized = lqr_structure.is_none_or(|n| n == car::LQR_STRUCTURES[0]);
     // the paper's controller, or the first semi-active one on the semi-active damper
     let controller = controller.unwrap_or(if actuator_kind == ActuatorKind::SemiActive {
         ControllerKind::Skyhook

@@ -1054,3 +1054,155 @@ fn the_centralized_lqr_is_one_gain_on_the_whole_car_and_per_corner_is_the_quarte
         "{text}"
     );
 }
+
+#[test]
+fn limit_on_the_half_car_gives_the_limit_with_its_pade_error_and_refuses_the_full_car() {
+    let dir = tempfile::tempdir().unwrap();
+    let config = dir.path().join("half.toml");
+    std::fs::write(&config, "[vehicle]\nmodel = \"half\"\n").unwrap();
+    let out = dir.path().join("limit");
+    let assert = assert_cmd::Command::cargo_bin("susp")
+        .unwrap()
+        .args(["limit", "--json", "--config"])
+        .arg(&config)
+        .arg("--out")
+        .arg(&out)
+        .assert()
+        .success();
+    let doc: serde_json::Value = serde_json::from_slice(&assert.get_output().stdout).unwrap();
+    // order 10 against 16: 2e-7 (analysis::car's test); the limit 35 % below passive
+    assert_eq!(doc["pade_order"], 10);
+    assert!(
+        doc["pade_error_rel"].as_f64().unwrap().abs() < 1e-6,
+        "{doc}"
+    );
+    let rows = doc["rows"].as_array().unwrap();
+    let value = |i: usize| rows[i]["vibration_total_m_s2"].as_f64().unwrap();
+    assert_eq!(rows[0]["design"], "passive");
+    assert_eq!(rows[2]["design"], "limit");
+    assert!((value(2) - 0.45123).abs() < 1e-4, "{}", value(2));
+    assert!((value(0) - 0.69282).abs() < 1e-4, "{}", value(0));
+    let csv = std::fs::read_to_string(out.join("limit-car.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 5, "{csv}");
+    // a coarse order shows its error
+    let assert = assert_cmd::Command::cargo_bin("susp")
+        .unwrap()
+        .args(["limit", "--json", "--pade-order", "4", "--config"])
+        .arg(&config)
+        .arg("--out")
+        .arg(dir.path().join("coarse"))
+        .assert()
+        .success();
+    let doc: serde_json::Value = serde_json::from_slice(&assert.get_output().stdout).unwrap();
+    assert!(
+        doc["pade_error_rel"].as_f64().unwrap().abs() > 1e-2,
+        "{doc}"
+    );
+    // the full car is refused, naming the key
+    let full = dir.path().join("full.toml");
+    std::fs::write(&full, "[vehicle]\nmodel = \"full\"\n").unwrap();
+    assert_cmd::Command::cargo_bin("susp")
+        .unwrap()
+        .args(["limit", "--config"])
+        .arg(&full)
+        .arg("--out")
+        .arg(dir.path().join("full"))
+        .assert()
+        .code(2)
+        .stderr(predicates::prelude::PredicateBooleanExt::and(
+            predicates::str::contains("vehicle.model"),
+            predicates::str::contains("warp"),
+        ));
+}
+
+#[test]
+fn response_on_the_car_gives_heave_pitch_and_roll_under_each_input() {
+    use predicates::prelude::*;
+    let dir = tempfile::tempdir().unwrap();
+    let config = dir.path().join("full.toml");
+    std::fs::write(&config, "[vehicle]\nmodel = \"full\"\n").unwrap();
+    let out = dir.path().join("response");
+    let assert = assert_cmd::Command::cargo_bin("susp")
+        .unwrap()
+        .args(["response", "--json", "--points", "60", "--config"])
+        .arg(&config)
+        .arg("--out")
+        .arg(&out)
+        .assert()
+        .success();
+    let doc: serde_json::Value = serde_json::from_slice(&assert.get_output().stdout).unwrap();
+    let peak = |input: &str, controller: &str, what: &str| {
+        doc["peaks"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|p| p["input"] == input && p["controller"] == controller)
+            .unwrap()[what]["gain"]
+            .as_f64()
+            .unwrap()
+    };
+    // both sides in phase roll nothing; one side rolls; the front only pitches more than
+    // both sides at the body's resonance is not assured, but it pitches
+    assert!(peak("both-sides", "passive", "roll") < 1e-9);
+    assert!(peak("one-side", "passive", "roll") > 1.0);
+    assert!(peak("front-only", "passive", "pitch") > 0.1);
+    assert!(peak("both-sides", "passive", "heave") > peak("one-side", "passive", "heave"));
+    let csv = std::fs::read_to_string(out.join("response-car.csv")).unwrap();
+    // 3 inputs x 2 controllers x 60 frequencies and the header
+    assert_eq!(csv.lines().count(), 3 * 2 * 60 + 1);
+    // the other controllers are refused on the car
+    assert_cmd::Command::cargo_bin("susp")
+        .unwrap()
+        .args(["response", "--controllers", "fstsmc", "--config"])
+        .arg(&config)
+        .arg("--out")
+        .arg(dir.path().join("refused"))
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("fstsmc"));
+}
+
+#[test]
+fn compare_on_the_half_car_gives_each_runs_distance_to_the_limit() {
+    // on the ideal actuators the centralized lqr is an LQR design of the linear car that does
+    // not read the road between the axles: above the limit, but closer than passive
+    let dir = tempfile::tempdir().unwrap();
+    let config = dir.path().join("half.toml");
+    std::fs::write(
+        &config,
+        "[vehicle]\nmodel = \"half\"\n[actuator]\nkind = \"ideal\"\n[sim]\nduration = 60.0\n",
+    )
+    .unwrap();
+    let out = dir.path().join("compare");
+    assert_cmd::Command::cargo_bin("susp")
+        .unwrap()
+        .args([
+            "compare",
+            "--roads",
+            "random",
+            "--controllers",
+            "lqr",
+            "--config",
+        ])
+        .arg(&config)
+        .arg("--out")
+        .arg(&out)
+        .assert()
+        .success();
+    let md = std::fs::read_to_string(out.join("compare.md")).unwrap();
+    let section = md
+        .split("## Distance to the half car's H2 limit (random road)")
+        .nth(1)
+        .unwrap_or_else(|| panic!("no distance section in\n{md}"));
+    let distance = |kind: &str| -> f64 {
+        let row = section
+            .lines()
+            .find(|l| l.starts_with(&format!("| {kind} |")))
+            .unwrap();
+        let cell = row.split('|').nth(6).unwrap().trim();
+        cell.trim_end_matches(" %").parse().unwrap()
+    };
+    let (passive, lqr) = (distance("passive"), distance("lqr"));
+    assert!(passive > 0.0 && lqr > 0.0, "{section}");
+    assert!(lqr < passive, "{section}");
+}
