@@ -36,6 +36,9 @@ pub struct PreviewSettings {
     pub speed_m_s: f64,
     /// Seed of the height errors (default 1).
     pub seed: u64,
+    /// The half car's rear wheel previews the road its front wheel has rolled over, the
+    /// wheelbase / speed ahead (default false; [`crate::analysis::car_preview`]).
+    pub rear_from_front: bool,
 }
 
 impl Default for PreviewSettings {
@@ -46,6 +49,7 @@ impl Default for PreviewSettings {
             spacing_m: None,
             speed_m_s: crate::road::RandomRoadParams::default().speed_m_s,
             seed: 1,
+            rear_from_front: false,
         }
     }
 }
@@ -118,19 +122,85 @@ impl Sensor {
     }
 }
 
-/// The preview window and its feedforward force, for `L::WIDTH` lanes.
+/// The previewed road velocities `w[k], ..., w[k+n-1]` of one wheel's road, as its sensor
+/// measures them (shared by every lane and every corner that reads that road).
 #[derive(Debug, Clone)]
-pub struct RoadPreview<L> {
+pub struct PreviewWindow {
     ts_s: f64,
-    /// `Kf_j`, j = 0 .. n-1, per lane [N s/m].
-    gains: Vec<L>,
-    /// The previewed velocities `w[k], ..., w[k+n-1]` [m/s], oldest first.
+    steps: usize,
+    /// The previewed velocities [m/s], oldest first.
     velocities: VecDeque<f64>,
     /// The measured height at the window's far end, `h(t + T)`.
     last_height_m: f64,
     /// Whether the window has been filled (at the first sample).
     primed: bool,
     sensor: Sensor,
+}
+
+impl PreviewWindow {
+    /// A window of `steps` samples of the road measured as `settings` says.
+    pub fn new(settings: &PreviewSettings, ts_s: f64, steps: usize) -> Self {
+        Self {
+            ts_s,
+            steps,
+            velocities: VecDeque::with_capacity(steps + 1),
+            last_height_m: 0.0,
+            primed: false,
+            sensor: Sensor::new(settings),
+        }
+    }
+
+    /// Preview samples n.
+    pub fn steps(&self) -> usize {
+        self.steps
+    }
+
+    /// Reads the road ahead at the sample at `t_s` (the whole window at the first sample, then
+    /// the one new sample at its far end).
+    pub fn see(&mut self, t_s: f64, road: &dyn Fn(f64) -> f64) {
+        let n = self.steps;
+        let ts = self.ts_s;
+        if !self.primed {
+            self.last_height_m = self.sensor.height(t_s, road);
+            for j in 1..=n {
+                let h = self.sensor.height(t_s + j as f64 * ts, road);
+                self.velocities.push_back((h - self.last_height_m) / ts);
+                self.last_height_m = h;
+            }
+            self.primed = true;
+        } else {
+            let h = self.sensor.height(t_s + n as f64 * ts, road);
+            self.velocities.pop_front();
+            self.velocities.push_back((h - self.last_height_m) / ts);
+            self.last_height_m = h;
+        }
+    }
+
+    /// `sum_j gains[j] w[k+j]` per lane, left to right.
+    pub fn feedforward<L: Lane>(&self, gains: &[L]) -> L {
+        let (a, b) = self.velocities.as_slices();
+        let mut sum = L::splat(0.0);
+        for (k, &w) in gains.iter().zip(a.iter().chain(b)) {
+            sum = sum + *k * L::splat(w);
+        }
+        sum
+    }
+
+    /// Back to the start of a run.
+    pub fn reset(&mut self) {
+        self.velocities.clear();
+        self.primed = false;
+        self.sensor.reset();
+    }
+}
+
+/// The preview window and its feedforward force, for `L::WIDTH` lanes.
+#[derive(Debug, Clone)]
+pub struct RoadPreview<L> {
+    ts_s: f64,
+    /// `Kf_j`, j = 0 .. n-1, per lane [N s/m].
+    gains: Vec<L>,
+    window: PreviewWindow,
     /// The feedforward of the last sample and the one before, for dFd/dt.
     force_n: L,
     previous_force_n: L,
@@ -147,10 +217,7 @@ impl<L: Lane> RoadPreview<L> {
         Self {
             ts_s,
             gains: (0..n).map(|j| L::from_fn(|i| gains[i][j])).collect(),
-            velocities: VecDeque::with_capacity(n + 1),
-            last_height_m: 0.0,
-            primed: false,
-            sensor: Sensor::new(settings),
+            window: PreviewWindow::new(settings, ts_s, n),
             force_n: L::splat(0.0),
             previous_force_n: L::splat(0.0),
             seen: 0,
@@ -162,30 +229,11 @@ impl<L: Lane> RoadPreview<L> {
         self.gains.len()
     }
 
-    /// Reads the road ahead at the sample at `t_s` (the whole window at the first sample, then
-    /// the one new sample at its far end) and returns the feedforward `sum_j Kf_j w[k+j]` [N].
+    /// Reads the road ahead at the sample at `t_s` ([`PreviewWindow::see`]) and returns the
+    /// feedforward `sum_j Kf_j w[k+j]` [N].
     pub fn see(&mut self, t_s: f64, road: &dyn Fn(f64) -> f64) -> L {
-        let n = self.gains.len();
-        let ts = self.ts_s;
-        if !self.primed {
-            self.last_height_m = self.sensor.height(t_s, road);
-            for j in 1..=n {
-                let h = self.sensor.height(t_s + j as f64 * ts, road);
-                self.velocities.push_back((h - self.last_height_m) / ts);
-                self.last_height_m = h;
-            }
-            self.primed = true;
-        } else {
-            let h = self.sensor.height(t_s + n as f64 * ts, road);
-            self.velocities.pop_front();
-            self.velocities.push_back((h - self.last_height_m) / ts);
-            self.last_height_m = h;
-        }
-        let (a, b) = self.velocities.as_slices();
-        let mut sum = L::splat(0.0);
-        for (k, &w) in self.gains.iter().zip(a.iter().chain(b)) {
-            sum = sum + *k * L::splat(w);
-        }
+        self.window.see(t_s, road);
+        let sum = self.window.feedforward(&self.gains);
         self.previous_force_n = self.force_n;
         self.force_n = sum;
         self.seen += 1;
@@ -205,10 +253,7 @@ impl<L: Lane> RoadPreview<L> {
     /// previewed velocities, the sensor (its noise draws go on) and the last feedforwards
     /// (see [`crate::control::AnyController::retuned`]).
     pub fn carry_memory(&mut self, old: &Self) {
-        self.velocities.clone_from(&old.velocities);
-        self.last_height_m = old.last_height_m;
-        self.primed = old.primed;
-        self.sensor = old.sensor.clone();
+        self.window.clone_from(&old.window);
         self.force_n = old.force_n;
         self.previous_force_n = old.previous_force_n;
         self.seen = old.seen;
@@ -216,9 +261,7 @@ impl<L: Lane> RoadPreview<L> {
 
     /// Back to the start of a run.
     pub fn reset(&mut self) {
-        self.velocities.clear();
-        self.primed = false;
-        self.sensor.reset();
+        self.window.reset();
         self.force_n = L::splat(0.0);
         self.previous_force_n = L::splat(0.0);
         self.seen = 0;

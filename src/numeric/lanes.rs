@@ -378,6 +378,9 @@ pub trait WheelHeights: Copy + Default + std::fmt::Debug {
     /// The height the divergence check bounds displacements from: the tyre's, or the mean of
     /// the wheels'.
     fn reference_m(&self) -> f64;
+    /// The height a controller's road preview reads ([`crate::sim::Controller::see_road`]):
+    /// the tyre's, or the first (front, left) wheel's, whose track the others follow.
+    fn preview_m(&self) -> f64;
 }
 
 impl WheelHeights for f64 {
@@ -388,6 +391,10 @@ impl WheelHeights for f64 {
     }
     #[inline(always)]
     fn reference_m(&self) -> f64 {
+        *self
+    }
+    #[inline(always)]
+    fn preview_m(&self) -> f64 {
         *self
     }
 }
@@ -404,6 +411,10 @@ where
     #[inline(always)]
     fn reference_m(&self) -> f64 {
         self.iter().sum::<f64>() / C as f64
+    }
+    #[inline(always)]
+    fn preview_m(&self) -> f64 {
+        self[0]
     }
 }
 
