@@ -236,7 +236,7 @@ impl LinearCar {
 
     /// The performance outputs of the cost of `weights` (module doc) as `y = C x + D u`, each
     /// row scaled by the square root of its weight.
-    fn weighted_outputs(&self, weights: &CarLqrWeights) -> (DMatrix<f64>, DMatrix<f64>) {
+    pub(crate) fn weighted_outputs(&self, weights: &CarLqrWeights) -> (DMatrix<f64>, DMatrix<f64>) {
         let (n, c) = (self.states(), self.corners);
         let rows = 3 + 3 * c;
         let mut cy = DMatrix::zeros(rows, n);
@@ -367,7 +367,7 @@ impl CarLqrWeights {
         }
     }
 
-    fn validate(&self) -> Result<(), AnalysisError> {
+    pub(crate) fn validate(&self) -> Result<(), AnalysisError> {
         for (name, value) in [("rho_tyre", self.rho_tyre), ("rho_defl", self.rho_defl)] {
             if !(value.is_finite() && value > 0.0) {
                 return Err(AnalysisError::InvalidParameter {

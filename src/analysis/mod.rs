@@ -19,6 +19,7 @@
 //! - [`response`]: the stepped-sine dwell (ramped sine road, settling, single-bin DFT).
 
 pub mod car;
+pub mod car_preview;
 pub mod distance;
 pub mod fixed_damper;
 pub mod hydraulic;

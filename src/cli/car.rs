@@ -645,6 +645,10 @@ where
                 [&design.force_loop; C],
                 &design,
                 config.car.lqr_centralized,
+                Some(&crate::control::car_lqr::CarPreviewSpec {
+                    settings: config.preview,
+                    delay_s: nominal.road.delay_s,
+                }),
             );
             perturbed.run(&mut controller, &mut Nothing).ok()
         })

@@ -1,13 +1,16 @@
 //! `susp limit` on the half car: the H2 limit with the wheelbase delay
 //! ([`crate::analysis::car::HalfCarH2`]), the delay as a Pade approximant of `--pade-order`,
 //! with the same limit at order 16 and their difference; passive and the centralized lqr of the
-//! configuration's weights beside it. Writes `limit-car.csv`.
+//! configuration's weights beside it; with `--preview T`, the limit of a controller sampled at
+//! `sim.ts` that also sees a camera's `T` ahead of the front wheel
+//! ([`crate::analysis::car_preview`]). Writes `limit-car.csv`.
 
 use super::limit::{LimitArgs, LimitPlant};
 use super::output::{emit, note};
 use super::{InputError, RunFailed, prepare_out_dir};
 use crate::analysis::RmsBounds;
 use crate::analysis::car::{CarLqrWeights, HalfCarH2, HalfCarRms};
+use crate::analysis::car_preview::HalfCarPreview;
 use crate::analysis::pade::MAX_ORDER;
 use crate::config::Config;
 use crate::control::ControllerKind;
@@ -32,7 +35,6 @@ pub fn run(args: &LimitArgs, config: &Config) -> anyhow::Result<()> {
     }
     for (flag, given) in [
         ("--controllers", !args.controllers.is_empty()),
-        ("--preview", args.preview.is_some()),
         ("--preview-curve", args.preview_curve),
         (
             "--limit-plant hydraulic",
@@ -42,7 +44,7 @@ pub fn run(args: &LimitArgs, config: &Config) -> anyhow::Result<()> {
     ] {
         if given {
             return Err(InputError(format!(
-                "{flag}: runs on the quarter car only; the half car's limit (vehicle.model = \"half\") is the ideal actuator's, with passive and the centralized lqr beside it"
+                "{flag}: runs on the quarter car only; the half car's limit (vehicle.model = \"half\") is the ideal actuator's, with passive and the centralized lqr beside it (and, with --preview T, the limit with a camera T ahead)"
             ))
             .into());
         }
@@ -79,7 +81,26 @@ pub fn run(args: &LimitArgs, config: &Config) -> anyhow::Result<()> {
         .map_err(failed)?;
     let limit = coarse.least_vibration(&bounds).map_err(failed)?;
     let limit_fine = fine.least_vibration(&bounds).map_err(failed)?;
-    let rows = [
+    let ts_s = config.timing.ts_s;
+    let camera = match args.preview {
+        None => None,
+        Some(t) if t.is_finite() && (0.0..=crate::config::MAX_PREVIEW_S).contains(&t) => {
+            let sampled =
+                HalfCarPreview::new(&config.car::<2>(ControllerKind::Lqr), &config.random, ts_s)
+                    .map_err(|e| InputError(e.to_string()))?;
+            let steps = (t / ts_s).round() as usize;
+            let (design, rms) = sampled.least_vibration(&bounds, steps).map_err(failed)?;
+            Some((t, design.weights, rms))
+        }
+        Some(t) => {
+            return Err(InputError(format!(
+                "--preview = {t}: must be a preview time in [0, {}] s",
+                crate::config::MAX_PREVIEW_S
+            ))
+            .into());
+        }
+    };
+    let mut rows = vec![
         Row {
             design: "passive",
             order,
@@ -105,6 +126,15 @@ pub fn run(args: &LimitArgs, config: &Config) -> anyhow::Result<()> {
             weights: Some((limit_fine.weights.rho_tyre, limit_fine.weights.rho_defl)),
         },
     ];
+    if let Some((_, w, rms)) = &camera {
+        // sampled at Ts, the delay in whole samples: no Pade order
+        rows.push(Row {
+            design: "limit_preview",
+            order: 0,
+            rms: rms.clone(),
+            weights: Some((w.rho_tyre, w.rho_defl)),
+        });
+    }
     let pade_error = limit.rms.vibration_total_m_s2 / limit_fine.rms.vibration_total_m_s2 - 1.0;
     let mut csv = String::from(
         "design,pade_order,vibration_total_m_s2,seat_accel_m_s2,pitch_accel_rad_s2,tyre_load_ratio_f,tyre_load_ratio_r,deflection_m_f,deflection_m_r,rho_tyre,rho_defl\n",
@@ -113,10 +143,14 @@ pub fn run(args: &LimitArgs, config: &Config) -> anyhow::Result<()> {
         let (rt, rd) = r.weights.map_or((String::new(), String::new()), |(a, b)| {
             (a.to_string(), b.to_string())
         });
+        let order = if r.order == 0 {
+            String::new()
+        } else {
+            r.order.to_string()
+        };
         csv.push_str(&format!(
-            "{},{},{},{},{},{},{},{},{},{rt},{rd}\n",
+            "{},{order},{},{},{},{},{},{},{},{rt},{rd}\n",
             r.design,
-            r.order,
             r.rms.vibration_total_m_s2,
             r.rms.seat_accel_m_s2,
             r.rms.pitch_accel_rad_s2,
@@ -135,13 +169,15 @@ pub fn run(args: &LimitArgs, config: &Config) -> anyhow::Result<()> {
             "delay_s": coarse.delay.delay_s,
             "pade_order": order,
             "pade_error_rel": pade_error,
+            "preview_s": camera.as_ref().map(|c| c.0),
+            "ts_s": ts_s,
             "bounds": {
                 "tyre_load_ratio": bounds.tyre_load_ratio,
                 "deflection_m": bounds.deflection_m,
             },
             "rows": rows.iter().map(|r| serde_json::json!({
                 "design": r.design,
-                "pade_order": r.order,
+                "pade_order": (r.order > 0).then_some(r.order),
                 "vibration_total_m_s2": r.rms.vibration_total_m_s2,
                 "seat_accel_m_s2": r.rms.seat_accel_m_s2,
                 "pitch_accel_rad_s2": r.rms.pitch_accel_rad_s2,
@@ -171,6 +207,11 @@ pub fn run(args: &LimitArgs, config: &Config) -> anyhow::Result<()> {
     for r in &rows {
         let name = match (r.design, r.order == MAX_ORDER && r.design == "limit") {
             ("limit", true) => format!("limit (order {MAX_ORDER})"),
+            ("limit_preview", _) => format!(
+                "limit, a camera {} s ahead (sampled at {} s)",
+                camera.as_ref().map_or(0.0, |c| c.0),
+                ts_s
+            ),
             (d, _) => d.to_string(),
         };
         text.push_str(&format!(
@@ -185,11 +226,17 @@ pub fn run(args: &LimitArgs, config: &Config) -> anyhow::Result<()> {
         ));
     }
     text.push_str(&format!(
-        "\nthe limit is {:+.1} % from passive; order {order} against order {MAX_ORDER}: {:+.2e} relative\n\nwrote {}\n",
+        "\nthe limit is {:+.1} % from passive; order {order} against order {MAX_ORDER}: {:+.2e} relative\n",
         100.0 * (limit.rms.vibration_total_m_s2 / passive.vibration_total_m_s2 - 1.0),
         pade_error,
-        written.display()
     ));
+    if let Some((t, _, rms)) = &camera {
+        text.push_str(&format!(
+            "with a camera {t} s ahead of the front wheel the limit is {:+.1} % from the causal one\n",
+            100.0 * (rms.vibration_total_m_s2 / limit.rms.vibration_total_m_s2 - 1.0),
+        ));
+    }
+    text.push_str(&format!("\nwrote {}\n", written.display()));
     emit(&text)?;
     Ok(())
 }

@@ -210,6 +210,10 @@ impl Config {
             [&design.force_loop; C],
             &design,
             self.car.lqr_centralized,
+            Some(&crate::control::car_lqr::CarPreviewSpec {
+                settings: self.preview,
+                delay_s: scenario.road.delay_s,
+            }),
         )
     }
 
@@ -356,11 +360,17 @@ impl Config {
     /// function) refuses it with; `None` when it runs.
     pub fn car_support_problem(&self, what: &str) -> Option<String> {
         let model = self.car.model;
-        if self.preview.time_s > 0.0 {
+        let sees_ahead = self.preview.time_s > 0.0 || self.preview.rear_from_front;
+        if sees_ahead && model == CarModel::Full {
             return Some(format!(
-                "`preview.time_s` = {}: road preview runs on the quarter car only (vehicle.model = \"quarter\"); with vehicle.model = \"{model}\" {what} has no preview yet",
+                "`preview.time_s` = {}: road preview runs on the quarter and the half car; with vehicle.model = \"full\" {what} has no preview yet",
                 self.preview.time_s
             ));
+        }
+        if sees_ahead && model == CarModel::Half && !self.car.lqr_centralized {
+            return Some(
+                "`controller.lqr` = \"per-corner\": the half car's road preview (`[preview]`) runs through its centralized lqr; set controller.lqr = \"centralized\" or remove [preview]".into(),
+            );
         }
         if model == CarModel::Half && self.car.side != Side::Both {
             return Some(format!(

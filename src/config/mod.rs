@@ -562,6 +562,20 @@ pub fn from_table(doc: &Table) -> Result<Config, Vec<Problem>> {
     let mut s = Section::of(doc, "", "preview", &mut p);
     root.known("preview");
     let preview = read_preview(&mut s, random.speed_m_s, &mut p);
+    if preview.rear_from_front && model != CarModel::Half {
+        p.push(Problem {
+            key: s.key_path("rear_from_front"),
+            value: "true".into(),
+            rule: format!(
+                "is the half car's (its rear wheel previews the road its front wheel has rolled over); vehicle.model = \"{model}\" {}",
+                if model == CarModel::Quarter {
+                    "has one wheel: remove it or set vehicle.model = \"half\""
+                } else {
+                    "has no preview yet: use vehicle.model = \"half\""
+                }
+            ),
+        });
+    }
     s.finish(&mut p);
 
     let mut s = Section::of(doc, "", "tune", &mut p);
@@ -670,7 +684,8 @@ pub fn from_table(doc: &Table) -> Result<Config, Vec<Problem>> {
 pub const MAX_PREVIEW_S: f64 = 2.0;
 
 /// `[preview]`: `time_s` or `distance_m` (at the vehicle speed `road.random.v`), `noise_m`,
-/// `spacing_m` (the sensor's points, at the same speed), `seed`.
+/// `spacing_m` (the sensor's points, at the same speed), `seed`, `rear_from_front` (the half
+/// car).
 fn read_preview(s: &mut Section, speed_m_s: f64, p: &mut Vec<Problem>) -> PreviewSettings {
     let d = PreviewSettings::default();
     let time = s.opt_f64("time_s", Rule::Within(0.0, MAX_PREVIEW_S), p);
@@ -706,12 +721,16 @@ fn read_preview(s: &mut Section, speed_m_s: f64, p: &mut Vec<Problem>) -> Previe
     let seed = s
         .opt_int("seed", i64::MIN, i64::MAX, p)
         .map_or(d.seed, |v| v as u64);
+    let rear_from_front = s
+        .opt_bool("rear_from_front", p)
+        .unwrap_or(d.rear_from_front);
     PreviewSettings {
         time_s,
         noise_m,
         spacing_m,
         speed_m_s,
         seed,
+        rear_from_front,
     }
 }
 

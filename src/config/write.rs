@@ -79,6 +79,10 @@ impl Config {
             let _ = writeln!(o, "spacing_m = {}", float(x));
         }
         let _ = writeln!(o, "seed = {}", seed(v.seed));
+        // written when set, so that every other configuration's file keeps its lines
+        if v.rear_from_front {
+            let _ = writeln!(o, "rear_from_front = true");
+        }
     }
 
     fn write_plant(&self, o: &mut String) {

@@ -13,9 +13,23 @@
 //! `dx/dt = A x + B Fa + E xr` of the nominal linear car at the measured state and forces, and
 //! `dxr/dt` the difference of the last two road samples at each wheel (0 at the first), as the
 //! quarter car's [`super::lqr`].
+//!
+//! # Preview on the half car
+//! With a [`CarPreviewSpec`] the law is the sampled preview LQR of
+//! [`crate::analysis::car_preview`]: `K` of the car sampled at `Ts` and the feedforward
+//! `-sum_j Kf_j w_f[k+j] - sum_j Kr_j w_r[k+j]` of the road ahead of each axle. The front
+//! wheel's window is the camera's (`[preview] time_s`, its noise and spacing); the rear
+//! wheel's is the front track `delay_s` later, `time_s + floor(delay_s / Ts) Ts` long with
+//! `rear_from_front` (the road the front wheel has rolled over is known exactly in this model:
+//! the points enter the window when the front wheel reaches them, without a camera, or the
+//! camera's measurements, with its own draws of the error, when they are ahead of it), else
+//! `time_s`. The feedforward's rate for the model force loops is the difference of its last
+//! two samples, as the quarter car's.
 
+use super::preview::{PreviewSettings, PreviewWindow};
 use super::{ControllerDesign, ForceLoop, Gains};
 use crate::analysis::car::{CarLqrWeights, LinearCar, car_lqr_design_on};
+use crate::analysis::car_preview::{PreviewSteps, SampledCar, car_preview_design, wheelbase_steps};
 use crate::model::car::{CORNER_STATES, Car, CarDynamics, body_states};
 use crate::numeric::{Lane, States};
 use crate::sim::{Command, Controller};
@@ -39,6 +53,94 @@ struct Law<L> {
     kr: Vec<L>,
 }
 
+/// What the half car's centralized LQR previews of the road (module doc).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CarPreviewSpec {
+    /// The camera (`[preview]`) and whether the rear takes the front wheel's road.
+    pub settings: PreviewSettings,
+    /// The rear wheels' delay behind the front ones on the run's road, wheelbase / speed [s].
+    pub delay_s: f64,
+}
+
+impl CarPreviewSpec {
+    /// Whether the law sees a sample of road ahead at `ts_s` (else it is the continuous design
+    /// of the module doc, whose bits do not move: a preview shorter than half a sample is
+    /// none, as on the quarter car).
+    pub fn sees_ahead(&self, ts_s: f64) -> bool {
+        let steps = self.steps(ts_s);
+        steps.front + steps.rear > 0
+    }
+
+    /// The preview samples at `ts_s` of each axle.
+    pub fn steps(&self, ts_s: f64) -> PreviewSteps {
+        let front = self.settings.steps(ts_s);
+        let wheelbase = if self.settings.rear_from_front {
+            wheelbase_steps(self.delay_s, ts_s)
+        } else {
+            0
+        };
+        PreviewSteps {
+            front,
+            rear: front + wheelbase,
+        }
+    }
+}
+
+/// The windows of the road ahead of each axle and their feedforward (module doc).
+#[derive(Debug, Clone)]
+struct AxlePreview<L, const C: usize> {
+    front: PreviewWindow,
+    rear: PreviewWindow,
+    /// `Kf_j` per corner, j = 0 .. nf-1, per lane [N s/m].
+    front_gains: [Vec<L>; C],
+    /// `Kr_j` per corner, j = 0 .. nr-1, per lane [N s/m].
+    rear_gains: [Vec<L>; C],
+    delay_s: f64,
+    /// The feedforward of the last sample and the one before, for dFd/dt.
+    force_n: [L; C],
+    previous_force_n: [L; C],
+    /// Samples seen since the start (the rate is 0 until two have).
+    seen: usize,
+}
+
+impl<L: Lane, const C: usize> AxlePreview<L, C> {
+    /// Reads the road ahead of both axles at the sample at `t_s`; `road` is the front wheel's
+    /// track by time.
+    fn see(&mut self, t_s: f64, road: &dyn Fn(f64) -> f64) {
+        let delay_s = self.delay_s;
+        self.rear.see(t_s, &|t| road(t - delay_s));
+        self.front.see(t_s, road);
+        self.previous_force_n = self.force_n;
+        self.force_n = std::array::from_fn(|c| {
+            self.front.feedforward(&self.front_gains[c])
+                + self.rear.feedforward(&self.rear_gains[c])
+        });
+        self.seen += 1;
+    }
+
+    /// d/dt of corner `c`'s feedforward [N/s] (0 until two samples have been seen).
+    fn rate_n_s(&self, c: usize, inv_ts: L) -> L {
+        if self.seen < 2 {
+            return L::splat(0.0);
+        }
+        (self.force_n[c] - self.previous_force_n[c]) * inv_ts
+    }
+
+    fn reset(&mut self) {
+        self.front.reset();
+        self.rear.reset();
+        self.force_n = [L::splat(0.0); C];
+        self.previous_force_n = [L::splat(0.0); C];
+        self.seen = 0;
+    }
+
+    fn park_lane(&mut self, lane: usize) {
+        for f in self.force_n.iter_mut().chain(&mut self.previous_force_n) {
+            f.set(lane, 0.0);
+        }
+    }
+}
+
 /// The centralized LQR of a car of C corners over its corners' force loops (module doc).
 #[derive(Debug, Clone)]
 pub struct CarLqr<L, const C: usize> {
@@ -52,6 +154,8 @@ pub struct CarLqr<L, const C: usize> {
     previous_road_m: [L; C],
     /// 1 once a sample has been seen, else 0.
     primed: L,
+    /// The road ahead of each axle, with a preview.
+    preview: Option<Box<AxlePreview<L, C>>>,
 }
 
 /// The gain of the centralized LQR of `car` for `gains`' weights (C x n on `x_rel`).
@@ -69,19 +173,53 @@ pub fn car_lqr_gain<const C: usize>(gains: &Gains, car: &Car<C>) -> (LinearCar, 
     (lin, design.gain)
 }
 
+/// The sampled preview LQR of `car` at `ts_s` for `gains`' weights with `steps` of each axle's
+/// road ahead ([`crate::analysis::car_preview`]); only the corners with an actuator get a
+/// force.
+///
+/// # Panics
+/// As [`car_lqr_gain`].
+pub fn car_preview_gain<const C: usize>(
+    gains: &Gains,
+    car: &Car<C>,
+    ts_s: f64,
+    steps: PreviewSteps,
+) -> (LinearCar, crate::analysis::car_preview::CarPreviewDesign) {
+    let lin = LinearCar::new(car);
+    let weights = CarLqrWeights::new(gains.lqr_rho_tyre, gains.lqr_rho_defl, C);
+    let active: Vec<bool> = car.corners.iter().map(|c| c.actuator.is_some()).collect();
+    let design = SampledCar::new(&lin, ts_s)
+        .and_then(|sampled| car_preview_design(&lin, &sampled, &weights, &active, steps))
+        .unwrap_or_else(|e| panic!("the car's preview LQR design for {weights:?} failed: {e}"));
+    (lin, design)
+}
+
 impl<L: Lane, const C: usize> CarLqr<L, C> {
     /// Lane `i` runs the LQR designed for `gains[i]` on the nominal car `nominal[i]`, over the
     /// plant `car` (its lever arms for the corners' states), each corner's force loop built
-    /// from `corner_designs(c)` (one design per lane) with `gains`.
+    /// from `corner_designs(c)` (one design per lane) with `gains`; with `preview` that sees
+    /// ahead (the half car only), the sampled preview LQR (module doc).
+    ///
+    /// # Panics
+    /// With a preview on a car other than the half car (the configuration refuses it).
     pub fn for_lanes(
         car: CarDynamics<L, C>,
         gains: &[Gains],
         nominal: &[Car<C>],
         corner_designs: impl Fn(usize) -> Vec<ControllerDesign>,
+        preview: Option<&CarPreviewSpec>,
     ) -> Self {
         assert!(gains.len() == L::WIDTH && nominal.len() == L::WIDTH);
+        let ts_s = corner_designs(0)[0].ts_s;
+        let preview = preview.filter(|p| p.sees_ahead(ts_s));
+        assert!(
+            preview.is_none() || C == 2,
+            "road preview of the centralized lqr runs on the half car"
+        );
         let n = body_states(C) + 2 * C;
         let mut products: Vec<[Vec<f64>; 5]> = Vec::with_capacity(L::WIDTH);
+        // per lane: each corner's front and rear preview gains
+        let mut lane_preview: Vec<[Vec<Vec<f64>>; 2]> = Vec::with_capacity(L::WIDTH);
         for i in 0..L::WIDTH {
             let same = i > 0
                 && gains[i].lqr_rho_tyre == gains[i - 1].lqr_rho_tyre
@@ -89,9 +227,26 @@ impl<L: Lane, const C: usize> CarLqr<L, C> {
                 && nominal[i] == nominal[i - 1];
             if same {
                 products.push(products[i - 1].clone());
+                if preview.is_some() {
+                    lane_preview.push(lane_preview[i - 1].clone());
+                }
                 continue;
             }
-            let (lin, k) = car_lqr_gain(&gains[i], &nominal[i]);
+            let (lin, k) = match preview {
+                None => car_lqr_gain(&gains[i], &nominal[i]),
+                Some(spec) => {
+                    let (lin, design) =
+                        car_preview_gain(&gains[i], &nominal[i], ts_s, spec.steps(ts_s));
+                    let per_corner = |g: &[nalgebra::DVector<f64>]| -> Vec<Vec<f64>> {
+                        (0..C).map(|c| g.iter().map(|k| k[c]).collect()).collect()
+                    };
+                    lane_preview.push([
+                        per_corner(&design.front_gains),
+                        per_corner(&design.rear_gains),
+                    ]);
+                    (lin, design.gain)
+                }
+            };
             let row_major = |m: DMatrix<f64>| m.transpose().as_slice().to_vec();
             products.push([
                 row_major(k.clone()),
@@ -106,7 +261,42 @@ impl<L: Lane, const C: usize> CarLqr<L, C> {
                 .map(|j| L::from_fn(|i| products[i][m][j]))
                 .collect()
         };
-        let ts_s = corner_designs(0)[0].ts_s;
+        let axle_preview = preview.map(|spec| {
+            let gains_of = |axle: usize| -> [Vec<L>; C] {
+                std::array::from_fn(|c| {
+                    let len = lane_preview[0][axle][c].len();
+                    (0..len)
+                        .map(|j| L::from_fn(|i| lane_preview[i][axle][c][j]))
+                        .collect()
+                })
+            };
+            let steps = spec.steps(ts_s);
+            let camera = spec.settings;
+            // the rear's window: the camera's points with draws of their own, or (no camera)
+            // the road the front wheel has rolled over, exact
+            let rear_sensor = if camera.time_s > 0.0 {
+                PreviewSettings {
+                    seed: camera.seed.wrapping_add(1),
+                    ..camera
+                }
+            } else {
+                PreviewSettings {
+                    noise_m: 0.0,
+                    spacing_m: None,
+                    ..camera
+                }
+            };
+            Box::new(AxlePreview {
+                front: PreviewWindow::new(&camera, ts_s, steps.front),
+                rear: PreviewWindow::new(&rear_sensor, ts_s, steps.rear),
+                front_gains: gains_of(0),
+                rear_gains: gains_of(1),
+                delay_s: spec.delay_s,
+                force_n: [L::splat(0.0); C],
+                previous_force_n: [L::splat(0.0); C],
+                seen: 0,
+            })
+        });
         Self {
             car,
             law: Law {
@@ -122,6 +312,7 @@ impl<L: Lane, const C: usize> CarLqr<L, C> {
             inv_ts: L::splat(1.0 / ts_s),
             previous_road_m: [L::splat(0.0); C],
             primed: L::splat(0.0),
+            preview: axle_preview,
         }
     }
 
@@ -183,7 +374,10 @@ impl<L: Lane, S: States<L>, const C: usize> Controller<L, S, [L; C], [L; C]> for
                 df = df + law.kb[c * C + j] * fa[j] + law.ke[c * C + j] * road_m[j]
                     - law.kr[c * C + j] * road_rate[j];
             }
-            let (fd, rate) = (-f, -df);
+            let (fd, rate) = match &self.preview {
+                None => (-f, -df),
+                Some(p) => (-(f + p.force_n[c]), -(df + p.rate_n_s(c, self.inv_ts))),
+            };
             let q = self.car.corner_state(x, c);
             command.desired_force_n[c] = fd;
             command.valve_v[c] = self.loops[c].valve_v(fd, Some(rate), &q);
@@ -191,9 +385,19 @@ impl<L: Lane, S: States<L>, const C: usize> Controller<L, S, [L; C], [L; C]> for
         command
     }
 
+    #[inline(always)]
+    fn see_road(&mut self, t_s: f64, road: &dyn Fn(f64) -> f64) {
+        if let Some(p) = &mut self.preview {
+            p.see(t_s, road);
+        }
+    }
+
     fn reset(&mut self) {
         self.previous_road_m = [L::splat(0.0); C];
         self.primed = L::splat(0.0);
+        if let Some(p) = &mut self.preview {
+            p.reset();
+        }
         for l in &mut self.loops {
             l.reset();
         }
@@ -204,6 +408,9 @@ impl<L: Lane, S: States<L>, const C: usize> Controller<L, S, [L; C], [L; C]> for
             r.set(lane, 0.0);
         }
         self.primed.set(lane, 0.0);
+        if let Some(p) = &mut self.preview {
+            p.park_lane(lane);
+        }
         for l in &mut self.loops {
             l.park_lane(lane);
         }

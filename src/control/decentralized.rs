@@ -90,6 +90,16 @@ impl<L: Lane, S: States<L>, const C: usize> Controller<L, S, [L; C], [L; C]>
         }
     }
 
+    #[inline(always)]
+    fn see_road(&mut self, t_s: f64, road: &dyn Fn(f64) -> f64) {
+        match self {
+            CarController::Decentralized(d) => {
+                Controller::<L, S, [L; C], [L; C]>::see_road(d, t_s, road)
+            }
+            CarController::Lqr(l) => Controller::<L, S, [L; C], [L; C]>::see_road(l, t_s, road),
+        }
+    }
+
     fn reset(&mut self) {
         match self {
             CarController::Decentralized(d) => Controller::<L, S, [L; C], [L; C]>::reset(d),
@@ -141,7 +151,9 @@ pub fn for_car<const C: usize>(
 
 /// The controller of mode `kind` for `car` (its nominal model) running on `dynamics`: `lqr`
 /// with `centralized` the whole car's LQR ([`super::car_lqr::CarLqr`], with the weights of
-/// `gains[0]`), every other mode (and lqr per corner) [`for_car`]'s decentralized one.
+/// `gains[0]`, previewing the road as `preview` says), every other mode (and lqr per corner)
+/// [`for_car`]'s decentralized one.
+#[allow(clippy::too_many_arguments)]
 pub fn car_controller<const C: usize>(
     car: &crate::model::car::Car<C>,
     dynamics: CarDynamics<f64, C>,
@@ -150,6 +162,7 @@ pub fn car_controller<const C: usize>(
     force_loops: [&super::ForceLoopGains; C],
     design: &super::ControllerDesign,
     centralized: bool,
+    preview: Option<&super::car_lqr::CarPreviewSpec>,
 ) -> CarController<f64, C> {
     let any_active = car.corners.iter().any(|c| c.actuator.is_some());
     if kind == super::ControllerKind::Lqr && centralized && any_active {
@@ -166,6 +179,7 @@ pub fn car_controller<const C: usize>(
                     ..*design
                 }]
             },
+            preview,
         ));
     }
     CarController::Decentralized(for_car(car, dynamics, kind, gains, force_loops, design))

@@ -1098,6 +1098,43 @@ fn limit_on_the_half_car_gives_the_limit_with_its_pade_error_and_refuses_the_ful
         doc["pade_error_rel"].as_f64().unwrap().abs() > 1e-2,
         "{doc}"
     );
+    // with --preview T the sampled limit with a camera T ahead as well (at 1 ms here): at
+    // T = 0 it is the causal limit's sampled counterpart (within the first-order sampling
+    // error, analysis::car_preview), and a camera lowers it
+    let sampled = dir.path().join("half-1khz.toml");
+    std::fs::write(&sampled, "[vehicle]\nmodel = \"half\"\n[sim]\nts = 1e-3\n").unwrap();
+    let limit_with = |t: &str| {
+        let assert = assert_cmd::Command::cargo_bin("susp")
+            .unwrap()
+            .args(["limit", "--json", "--preview", t, "--config"])
+            .arg(&sampled)
+            .arg("--out")
+            .arg(dir.path().join(format!("preview-{t}")))
+            .assert()
+            .success();
+        let doc: serde_json::Value = serde_json::from_slice(&assert.get_output().stdout).unwrap();
+        let rows = doc["rows"].as_array().unwrap().clone();
+        assert_eq!(rows.len(), 5);
+        assert_eq!(rows[4]["design"], "limit_preview");
+        assert!(rows[4]["pade_order"].is_null());
+        (
+            rows[2]["vibration_total_m_s2"].as_f64().unwrap(),
+            rows[4]["vibration_total_m_s2"].as_f64().unwrap(),
+        )
+    };
+    let (causal, sampled_causal) = limit_with("0");
+    assert!(
+        sampled_causal > causal && sampled_causal < 1.02 * causal,
+        "{sampled_causal} {causal}"
+    );
+    let (_, camera) = limit_with("0.1");
+    assert!(camera < 0.9 * sampled_causal, "{camera} {sampled_causal}");
+    let csv =
+        std::fs::read_to_string(dir.path().join("preview-0.1").join("limit-car.csv")).unwrap();
+    assert!(
+        csv.lines().nth(5).unwrap().starts_with("limit_preview,,"),
+        "{csv}"
+    );
     // the full car is refused, naming the key
     let full = dir.path().join("full.toml");
     std::fs::write(&full, "[vehicle]\nmodel = \"full\"\n").unwrap();

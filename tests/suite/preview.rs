@@ -157,3 +157,148 @@ fn the_preview_settings_are_checked_naming_the_key() {
     let c = config::from_str("[road.random]\nv = 25\n[preview]\ndistance_m = 5\n").unwrap();
     assert_eq!(c.preview.time_s, 0.2);
 }
+
+/// The half car's metrics of `kind` on `road` under `text`.
+fn half_car_metrics(text: &str, road: RoadKind, kind: ControllerKind) -> Metrics {
+    let config = config::from_str(text).unwrap();
+    let tracks = config.wheel_tracks::<2>(road).unwrap();
+    let scenario = config.car_scenario(road, tracks, kind);
+    let mut controller = config.car_controller(&scenario, kind, &config.gains);
+    scenario.run(&mut controller, &mut Nothing).unwrap()
+}
+
+/// The half car's centralized lqr with the rear wheel's preview from the front
+/// (`[preview] rear_from_front`) on the ideal actuators is the sampled loop of
+/// `analysis::car_preview`: 400 s of the random road (band opened as above) at dt = Ts = 1 ms,
+/// the wheelbase 2.776 m at 20 m/s a preview of 138 samples, against the predicted stationary
+/// RMS values. Against the causal centralized lqr at the same weights the rear's preview lowers
+/// the seat's vibration total and the pitch.
+#[test]
+fn the_half_cars_rear_preview_from_the_front_measures_its_predicted_stationary_rms() {
+    use susp::analysis::car::CarLqrWeights;
+    use susp::analysis::car_preview::HalfCarPreview;
+    let base = "[vehicle]\nmodel = \"half\"\n[actuator]\nkind = \"ideal\"\n[controller]\nkind = \"lqr\"\n\
+                [sim]\ndt = 1e-3\nts = 1e-3\nduration = 400\n[road.random]\nn_min = 0.002\nn_max = 10\n";
+    let text = format!("{base}[preview]\nrear_from_front = true\n");
+    let m = half_car_metrics(&text, RoadKind::Random, ControllerKind::Lqr);
+    let c = m.car.clone().unwrap();
+    let config = config::from_str(&text).unwrap();
+    let h =
+        HalfCarPreview::new(&config.car::<2>(ControllerKind::Lqr), &config.random, 1e-3).unwrap();
+    assert_eq!(h.delay_steps, 138);
+    let g = &config.gains;
+    let w = CarLqrWeights::new(g.lqr_rho_tyre, g.lqr_rho_defl, 2);
+    let predicted = h.rms(&h.design(&w, h.steps(0, true)).unwrap()).unwrap();
+    let causal_predicted = h.rms(&h.design(&w, h.steps(0, false)).unwrap()).unwrap();
+    eprintln!(
+        "measured seat {} pitch {} tyres {:?} defl {:?}\npredicted {predicted:?}\ncausal {causal_predicted:?}",
+        m.rms_body_accel_m_s2, c.rms_pitch_accel_rad_s2, c.rms_tire_load_ratio, c.rms_susp_defl_m
+    );
+    let near = |got: f64, want: f64, what: &str| {
+        assert!(
+            rel(got, want) < 0.04,
+            "{what}: measured {got} predicted {want}"
+        );
+    };
+    near(m.rms_body_accel_m_s2, predicted.seat_accel_m_s2, "seat");
+    near(
+        c.rms_pitch_accel_rad_s2,
+        predicted.pitch_accel_rad_s2,
+        "pitch",
+    );
+    for i in 0..2 {
+        near(
+            c.rms_tire_load_ratio[i],
+            predicted.tyre_load_ratio[i],
+            "tyre",
+        );
+        near(
+            c.rms_susp_defl_m[i],
+            predicted.deflection_m[i],
+            "deflection",
+        );
+    }
+    let causal = half_car_metrics(base, RoadKind::Random, ControllerKind::Lqr);
+    let cc = causal.car.unwrap();
+    eprintln!(
+        "causal: seat {} pitch {} a_v {} tyres {:?}; preview a_v {}",
+        causal.rms_body_accel_m_s2,
+        cc.rms_pitch_accel_rad_s2,
+        cc.vibration_total_m_s2,
+        cc.rms_tire_load_ratio,
+        c.vibration_total_m_s2
+    );
+    assert!(c.rms_pitch_accel_rad_s2 < 0.9 * cc.rms_pitch_accel_rad_s2);
+    assert!(c.vibration_total_m_s2 < cc.vibration_total_m_s2);
+}
+
+#[test]
+fn the_rear_preview_is_the_half_cars_and_runs_through_its_centralized_lqr() {
+    for (text, needle) in [
+        (
+            "[preview]\nrear_from_front = true\n",
+            "vehicle.model = \"half\"",
+        ),
+        (
+            "[vehicle]\nmodel = \"full\"\n[preview]\nrear_from_front = true\n",
+            "no preview yet",
+        ),
+    ] {
+        let e = config::from_str(text).unwrap_err().to_string();
+        assert!(
+            e.contains("preview.rear_from_front") && e.contains(needle),
+            "{e}"
+        );
+    }
+    let per_corner = config::from_str(
+        "[vehicle]\nmodel = \"half\"\n[controller]\nlqr = \"per-corner\"\n[preview]\nrear_from_front = true\n",
+    )
+    .unwrap();
+    let why = per_corner.car_support_problem("simulate").unwrap();
+    assert!(why.contains("centralized"), "{why}");
+    // written back only when set, and read again
+    let config =
+        config::from_str("[vehicle]\nmodel = \"half\"\n[preview]\nrear_from_front = true\n")
+            .unwrap();
+    assert!(config.to_toml().contains("rear_from_front = true"));
+    assert!(
+        config::from_str(&config.to_toml())
+            .unwrap()
+            .preview
+            .rear_from_front
+    );
+    assert!(
+        !config::from_str("")
+            .unwrap()
+            .to_toml()
+            .contains("rear_from_front")
+    );
+    assert!(config.car_support_problem("simulate").is_none());
+}
+
+#[test]
+fn the_half_cars_lqr_without_a_sample_of_preview_keeps_its_bits() {
+    // a camera shorter than half a sample, and no preview at all, run the continuous
+    // centralized lqr; the rear's preview from the front changes the run
+    let bits = |m: &Metrics| m.values().map(|(_, v)| v.to_bits()).collect::<Vec<_>>();
+    let base = "[vehicle]\nmodel = \"half\"\n[sim]\nduration = 1\n";
+    for road in [RoadKind::Bump, RoadKind::Random] {
+        let today = bits(&half_car_metrics(base, road, ControllerKind::Lqr));
+        let short = format!("{base}[preview]\ntime_s = 4e-5\nnoise_m = 0.003\n");
+        assert_eq!(
+            bits(&half_car_metrics(&short, road, ControllerKind::Lqr)),
+            today
+        );
+        let wheelbase = format!("{base}[preview]\nrear_from_front = true\n");
+        assert_ne!(
+            bits(&half_car_metrics(&wheelbase, road, ControllerKind::Lqr)),
+            today
+        );
+        // the other laws ignore it
+        let fstsmc = bits(&half_car_metrics(base, road, ControllerKind::Fstsmc));
+        assert_eq!(
+            bits(&half_car_metrics(&wheelbase, road, ControllerKind::Fstsmc)),
+            fstsmc
+        );
+    }
+}
