@@ -82,9 +82,10 @@ pub struct TuneArgs {
     /// semi-active damper tune searches the gains of `--controller` (default skyhook).
     #[arg(long, value_parser = clap::builder::PossibleValuesParser::new(crate::model::ActuatorKind::NAMES))]
     pub actuator: Option<String>,
-    /// On the semi-active damper, the law whose gains are tuned: skyhook, groundhook, hybrid,
-    /// sh-add or clipped-lqr (overrides `controller.kind`; on a force actuator tune tunes
-    /// fstsmc and reads no controller).
+    /// The mode whose gains are tuned (overrides `controller.kind`): on a force actuator
+    /// fstsmc (default) or lqr (its two weights and its force loop's gains; with `[preview]`
+    /// the preview LQR's weights); on the semi-active damper skyhook, groundhook, hybrid,
+    /// sh-add or clipped-lqr.
     #[arg(long)]
     pub controller: Option<String>,
     /// Multi-objective tuning: 2 or 3 metric keys, comma-separated, e.g.
@@ -113,9 +114,15 @@ pub fn run(args: &TuneArgs) -> anyhow::Result<()> {
     };
     let (config, base_gains) = load_tune_config(args, overrides)?;
     let semi_active = config.actuator_kind == crate::model::ActuatorKind::SemiActive;
-    if args.controller.is_some() && !semi_active && config.controller != ControllerKind::Fstsmc {
+    if args.controller.is_some()
+        && !semi_active
+        && !matches!(
+            config.controller,
+            ControllerKind::Fstsmc | ControllerKind::Lqr
+        )
+    {
         return Err(InputError(format!(
-            "--controller {}: on the {} actuator tune tunes fstsmc; --controller chooses the law on the semi-active damper (--actuator semi-active)",
+            "--controller {}: on the {} actuator tune tunes fstsmc or lqr; --controller chooses another law on the semi-active damper (--actuator semi-active)",
             config.controller,
             config.actuator_kind.name()
         ))
@@ -210,8 +217,20 @@ pub fn run(args: &TuneArgs) -> anyhow::Result<()> {
         },
         match config.force_loop.kind {
             _ if semi_active => " on the semi-active damper".to_string(),
+            _ if config.actuator_kind == crate::model::ActuatorKind::Ideal
+                && problem.controller() == ControllerKind::Lqr =>
+            {
+                " on the ideal actuator".to_string()
+            }
             ForceLoopKind::Pid => String::new(),
             other => format!(" through the {} force loop", other.name()),
+        } + &match config.preview.time_s {
+            t if t > 0.0 && problem.controller() == ControllerKind::Lqr => {
+                format!(
+                    " with {t} s of road preview (the preview gains of each candidate's weights)"
+                )
+            }
+            _ => String::new(),
         },
         roads.join(" + "),
         problem.plant_count(),
@@ -349,8 +368,13 @@ pub fn run(args: &TuneArgs) -> anyhow::Result<()> {
         if result.interrupted {
             text.push_str("INTERRUPTED: the best gains found so far\n\n");
         }
-        // a semi-active law's gains start from their defaults, not from a paper
-        let reference = if semi_active { "default" } else { "paper" };
+        // a semi-active law's gains and lqr's weights start from their defaults, not from a
+        // paper
+        let reference = if semi_active || problem.controller() == ControllerKind::Lqr {
+            "default"
+        } else {
+            "paper"
+        };
         let mut rows = vec![vec![
             "gain".to_string(),
             "".to_string(),

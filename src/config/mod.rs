@@ -33,7 +33,7 @@ use crate::robust::RoadScenarios;
 use crate::scenario::Scenario;
 use crate::sim::{DEFAULT_DT_S, DEFAULT_TS_S, Limits, Timing};
 use crate::tune::abc::AbcSettings;
-use crate::tune::decision::LOOP_GAINS;
+use crate::tune::decision::{LOOP_GAINS, SEMI_ACTIVE_GAINS};
 use crate::tune::front::FrontOptimizer;
 use crate::tune::optimizer::Optimizer;
 use crate::tune::settings::DESIGN_ABC;
@@ -764,6 +764,19 @@ fn read_random(s: &mut Section, p: &mut Vec<Problem>) -> RandomRoadParams {
     params
 }
 
+/// The values `[gains]` admits for a gain of sign rule `sign`.
+fn gain_rule(sign: Sign) -> Rule {
+    match sign {
+        Sign::Positive => Rule::Positive,
+        Sign::Any => Rule::Finite,
+        Sign::Fraction => Rule::Within(0.0, 1.0),
+        Sign::Weight => Rule::Within(
+            crate::analysis::limit::RHO_MIN,
+            crate::analysis::limit::RHO_MAX,
+        ),
+    }
+}
+
 /// Reads gains from a section; with `all_tuned` the eight tuned gains must all be present.
 pub fn read_gains(
     s: &mut Section,
@@ -773,16 +786,7 @@ pub fn read_gains(
 ) -> Gains {
     let mut g = *defaults;
     for info in &GAINS {
-        let rule = match info.sign {
-            Sign::Positive => Rule::Positive,
-            Sign::Any => Rule::Finite,
-            Sign::Fraction => Rule::Within(0.0, 1.0),
-            Sign::Weight => Rule::Within(
-                crate::analysis::limit::RHO_MIN,
-                crate::analysis::limit::RHO_MAX,
-            ),
-        };
-        match s.opt_f64(info.key, rule, p) {
+        match s.opt_f64(info.key, gain_rule(info.sign), p) {
             Some(v) => (info.set)(&mut g, v),
             None => {
                 let present = s.table().is_some_and(|t| t.contains_key(info.key));
@@ -902,6 +906,7 @@ fn read_tune(
         }
     }
     let loop_bounds = read_loop_bounds(&mut b, p);
+    let law_bounds = read_law_bounds(&mut b, p);
     b.finish(p);
     let mut design = design::read_design(&tune_table, s, scales, model, p);
     let corners = car::read_tune_corners(s, model, p);
@@ -954,10 +959,47 @@ fn read_tune(
         weights,
         bounds,
         loop_bounds,
+        law_bounds,
         roads,
         design,
         corners,
     }
+}
+
+/// The search boxes of the semi-active laws' gains and lqr's weights in `[tune.bounds]`
+/// (`sky_c = [lo, hi]` searched linearly, `{ lo, hi, scale = "log" }` in log10, as for the
+/// other gains; `None`: the default box of [`SEMI_ACTIVE_GAINS`]). A box must lie within the
+/// values `[gains]` admits for its key, or `tune` would write gains `simulate` cannot read.
+fn read_law_bounds(b: &mut Section, p: &mut Vec<Problem>) -> [Option<Param>; 6] {
+    let mut out = [None; 6];
+    for (slot, g) in out.iter_mut().zip(&SEMI_ACTIVE_GAINS) {
+        let Some((lo, hi, scale)) = design::read_bound(b, g.key, p) else {
+            continue;
+        };
+        let info = GAINS
+            .iter()
+            .find(|i| i.key == g.key)
+            .expect("every semi-active gain is a gain");
+        let rule = gain_rule(info.sign);
+        if rule.admits(lo) && rule.admits(hi) {
+            *slot = Some(Param { lo, hi, scale });
+        } else {
+            let range = match rule {
+                Rule::Within(min, max) => format!("[{min}, {max}]"),
+                Rule::Positive => "(0, inf)".to_string(),
+                other => other.describe(),
+            };
+            p.push(Problem {
+                key: format!("tune.bounds.{}", g.key),
+                value: format!("[{lo}, {hi}]"),
+                rule: format!(
+                    "must lie within {range}, the values of `gains.{}` [{}]",
+                    g.key, g.unit
+                ),
+            });
+        }
+    }
+    out
 }
 
 /// The search boxes of the model force loops' gains in `[tune.bounds]` (`k_f = { lo, hi, scale

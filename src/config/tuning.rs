@@ -61,10 +61,13 @@ impl Config {
         )
     }
 
-    /// The mode `tune` searches the gains of: fstsmc on a force actuator, the configured
-    /// `controller.kind` on the semi-active damper (default skyhook).
+    /// The mode `tune` searches the gains of: on a force actuator lqr when `controller.kind`
+    /// is lqr (`--controller lqr`), fstsmc otherwise; the configured `controller.kind` on the
+    /// semi-active damper (default skyhook).
     pub fn tuned_controller(&self) -> ControllerKind {
-        if self.actuator_kind == crate::model::ActuatorKind::SemiActive {
+        if self.actuator_kind == crate::model::ActuatorKind::SemiActive
+            || self.controller == ControllerKind::Lqr
+        {
             self.controller
         } else {
             ControllerKind::Fstsmc

@@ -18,7 +18,7 @@ use super::force_loop::{GAIN_RULES, SECTION as FORCE_LOOP};
 use crate::control::gains::GAINS;
 use crate::model::car::CarModel;
 use crate::road::crg::CrgTrack;
-use crate::tune::decision::LOOP_GAINS;
+use crate::tune::decision::{LOOP_GAINS, SEMI_ACTIVE_GAINS};
 use crate::tune::settings::Aggregate;
 use crate::tune::space::{Param, Scale};
 use crate::tune::{Normalize, settings::TuneSettings};
@@ -335,6 +335,12 @@ fn write_tune(t: &TuneSettings, model: CarModel, o: &mut String) {
     }
     for (g, p) in LOOP_GAINS.iter().zip(&t.loop_bounds) {
         let _ = writeln!(o, "{} = {}", g.key, bound(p));
+    }
+    // only the boxes given: a default box follows the damper (`sky_c`, `gnd_c`)
+    for (g, p) in SEMI_ACTIVE_GAINS.iter().zip(&t.law_bounds) {
+        if let Some(p) = p {
+            let _ = writeln!(o, "{} = {}", g.key, bound(p));
+        }
     }
 }
 

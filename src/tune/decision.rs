@@ -25,6 +25,20 @@
 //! | `clipped-lqr` | `[lqr_rho_tyre, lqr_rho_defl]` |
 //!
 //! `skyhook-on-off` and `add` switch between c_min and c_max and have no gain to search.
+//!
+//! The LQR on a force actuator (`--controller lqr`, [`DecisionVector::lqr`]) searches its two
+//! weights, then the gains of its force loop exactly as fstsmc's vector holds them (the same
+//! code, [`DecisionVector::loop_names`]); on the ideal actuator no force loop runs (`Fa = Fd`)
+//! and the vector is the weights alone. With `[preview] time_s > 0` the weights give both the
+//! feedback and the preview gains ([`crate::control::Lqr::with_preview`]), so the same vector
+//! tunes the preview law.
+//!
+//! | loop | vector |
+//! |---|---|
+//! | `pid` | `[lqr_rho_tyre, lqr_rho_defl, kp, ki, kd]` |
+//! | `flow` | `[lqr_rho_tyre, lqr_rho_defl, k_f]` |
+//! | `backstepping` | `[lqr_rho_tyre, lqr_rho_defl, k_f, k_v, k_c]` |
+//! | ideal actuator | `[lqr_rho_tyre, lqr_rho_defl]` |
 
 use super::settings::TuneSettings;
 use super::space::Param;
@@ -33,8 +47,13 @@ use crate::control::gains::TUNED_NAMES;
 use crate::control::{Gains, SemiActiveLaw};
 use crate::model::SemiActiveDamper;
 
-/// The sliding-mode gains every vector starts with.
+/// The sliding-mode gains every fstsmc vector starts with (the pid loop's kp, ki, kd follow
+/// them in [`TUNED_NAMES`]).
 const SLIDING: usize = 5;
+
+/// The keys of lqr's weights, the head of its vector (their boxes are those of
+/// [`SEMI_ACTIVE_GAINS`], shared with clipped-lqr).
+const LQR_WEIGHTS: [&str; 2] = ["lqr_rho_tyre", "lqr_rho_defl"];
 
 /// One force-loop gain the tuner can search: its key (in `[force_loop]`, `[tune.bounds]` and
 /// gains files), unit, default search box and how to read and write it.
@@ -190,14 +209,18 @@ pub fn semi_active_gains(law: SemiActiveLaw) -> Vec<&'static SemiActiveGain> {
         SemiActiveLaw::ClippedLqr => &["lqr_rho_tyre", "lqr_rho_defl"],
         SemiActiveLaw::SkyhookOnOff | SemiActiveLaw::Add => &[],
     };
-    keys.iter()
-        .map(|k| {
-            SEMI_ACTIVE_GAINS
-                .iter()
-                .find(|g| g.key == *k)
-                .expect("every key is in the table")
-        })
-        .collect()
+    keys.iter().map(|k| law_gain(k)).collect()
+}
+
+/// The entry `key` of [`SEMI_ACTIVE_GAINS`].
+///
+/// # Panics
+/// If `key` is not in the table.
+pub fn law_gain(key: &str) -> &'static SemiActiveGain {
+    SEMI_ACTIVE_GAINS
+        .iter()
+        .find(|g| g.key == key)
+        .unwrap_or_else(|| panic!("`{key}` is not a semi-active law's gain"))
 }
 
 /// A candidate of the tune: the controller gains and the force loop's.
@@ -209,23 +232,47 @@ pub struct Candidate {
     pub force_loop: ForceLoopGains,
 }
 
+/// What a decision vector searches: its head (fstsmc's sliding-mode gains, lqr's weights, or
+/// a semi-active law's gains alone) and whether the force loop's gains follow it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Searched {
+    /// fstsmc: `[c, gamma, mu, k1, k2]`, then the loop's gains.
+    Fstsmc,
+    /// lqr on a force actuator: `[lqr_rho_tyre, lqr_rho_defl]`, then the loop's gains when
+    /// `through_loop` (`false` on the ideal actuator, which runs no force loop).
+    Lqr {
+        /// Whether a force loop runs (a hydraulic actuator).
+        through_loop: bool,
+    },
+    /// The semi-active law and the damper its boxes come from: its gains alone, no loop runs.
+    SemiActive(SemiActiveLaw, SemiActiveDamper),
+}
+
 /// The layout of the decision vector for one force loop, or of one semi-active law; see the
 /// module documentation.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DecisionVector {
     /// The loop the candidates run through (not read for a semi-active law).
     pub force_loop: ForceLoopKind,
-    /// The semi-active law whose gains are searched, and the damper their boxes come from
-    /// (`None`: fstsmc through `force_loop`).
-    pub semi_active: Option<(SemiActiveLaw, SemiActiveDamper)>,
+    /// What it searches.
+    pub searched: Searched,
 }
 
 impl DecisionVector {
-    /// The vector of candidates run through `force_loop`.
+    /// The vector of fstsmc's candidates run through `force_loop`.
     pub fn new(force_loop: ForceLoopKind) -> Self {
         Self {
             force_loop,
-            semi_active: None,
+            searched: Searched::Fstsmc,
+        }
+    }
+
+    /// The vector of lqr's candidates: its weights, then the gains of `force_loop` as in
+    /// fstsmc's vector when `through_loop` (a hydraulic actuator), none on the ideal actuator.
+    pub fn lqr(force_loop: ForceLoopKind, through_loop: bool) -> Self {
+        Self {
+            force_loop,
+            searched: Searched::Lqr { through_loop },
         }
     }
 
@@ -238,19 +285,40 @@ impl DecisionVector {
     ) -> Self {
         Self {
             force_loop,
-            semi_active: Some((law, damper)),
+            searched: Searched::SemiActive(law, damper),
         }
     }
 
-    /// The semi-active gains it searches (empty for fstsmc's vector).
+    /// Whether it searches a semi-active law's gains.
+    pub fn is_semi_active(&self) -> bool {
+        matches!(self.searched, Searched::SemiActive(..))
+    }
+
+    /// The gains at its head that are boxed by [`SEMI_ACTIVE_GAINS`]: a semi-active law's, or
+    /// lqr's weights (empty for fstsmc's vector).
     pub fn law_gains(&self) -> Vec<&'static SemiActiveGain> {
-        self.semi_active
-            .map_or_else(Vec::new, |(law, _)| semi_active_gains(law))
+        match self.searched {
+            Searched::Fstsmc => Vec::new(),
+            Searched::Lqr { .. } => LQR_WEIGHTS.iter().map(|k| law_gain(k)).collect(),
+            Searched::SemiActive(law, _) => semi_active_gains(law),
+        }
+    }
+
+    /// Whether the force loop's gains follow the head.
+    fn through_loop(&self) -> bool {
+        match self.searched {
+            Searched::Fstsmc => true,
+            Searched::Lqr { through_loop } => through_loop,
+            Searched::SemiActive(..) => false,
+        }
     }
 
     /// The force-loop gains of `[force_loop]` it searches (none for `pid`, whose kp, ki, kd
-    /// are controller gains).
+    /// are controller gains, and none where no loop runs).
     pub fn loop_gains(&self) -> &'static [LoopGain] {
+        if !self.through_loop() {
+            return &[];
+        }
         match self.force_loop {
             ForceLoopKind::Pid => &[],
             ForceLoopKind::Flow => &LOOP_GAINS[..1],
@@ -258,49 +326,55 @@ impl DecisionVector {
         }
     }
 
+    /// The keys of the loop's part of the vector, fstsmc's and lqr's alike: `kp, ki, kd` for
+    /// `pid`, the model loop's [`Self::loop_gains`] otherwise (none where no loop runs).
+    pub fn loop_names(&self) -> Vec<&'static str> {
+        if !self.through_loop() {
+            return Vec::new();
+        }
+        match self.force_loop {
+            ForceLoopKind::Pid => TUNED_NAMES[SLIDING..].to_vec(),
+            _ => self.loop_gains().iter().map(|g| g.key).collect(),
+        }
+    }
+
+    /// The keys of its head (before the loop's part).
+    fn head_names(&self) -> Vec<&'static str> {
+        match self.searched {
+            Searched::Fstsmc => TUNED_NAMES[..SLIDING].to_vec(),
+            _ => self.law_gains().iter().map(|g| g.key).collect(),
+        }
+    }
+
     /// The keys of its entries, in order.
     pub fn names(&self) -> Vec<&'static str> {
-        if self.semi_active.is_some() {
-            return self.law_gains().iter().map(|g| g.key).collect();
-        }
-        match self.force_loop {
-            ForceLoopKind::Pid => TUNED_NAMES.to_vec(),
-            _ => TUNED_NAMES[..SLIDING]
-                .iter()
-                .copied()
-                .chain(self.loop_gains().iter().map(|g| g.key))
-                .collect(),
-        }
+        let mut names = self.head_names();
+        names.extend(self.loop_names());
+        names
     }
 
-    /// Its length: 8 for `pid` and `backstepping`, 6 for `flow`; a semi-active law's gains.
+    /// Its length: 8 for fstsmc through `pid` and `backstepping`, 6 through `flow`; lqr's two
+    /// weights and the same loop gains; a semi-active law's gains.
     pub fn len(&self) -> usize {
-        if self.semi_active.is_some() {
-            return self.law_gains().len();
-        }
-        match self.force_loop {
-            ForceLoopKind::Pid => TUNED_NAMES.len(),
-            _ => SLIDING + self.loop_gains().len(),
-        }
+        self.head_names().len() + self.loop_names().len()
     }
 
-    /// Whether it has no entry (fstsmc's vectors always have the sliding-mode gains; the
-    /// two-state semi-active laws have none).
+    /// Whether it has no entry (fstsmc's and lqr's vectors always have a head; the two-state
+    /// semi-active laws have none).
     pub fn is_empty(&self) -> bool {
         self.len() == 0
     }
 
     /// The search box of each entry from the tune's settings: `t.bounds` and the scales of
-    /// `t.design` for the controller gains, `t.loop_bounds` for the loop's; a semi-active
-    /// law's boxes of [`SEMI_ACTIVE_GAINS`].
+    /// `t.design` for the controller gains (the sliding-mode gains and the pid loop's kp, ki,
+    /// kd), `t.loop_bounds` for a model loop's; the boxes of [`SEMI_ACTIVE_GAINS`] (or their
+    /// `[tune.bounds]` overrides, [`TuneSettings::law_bound`]) for a semi-active law's gains
+    /// and lqr's weights.
     pub fn params(&self, t: &TuneSettings) -> Vec<Param> {
-        if let Some((_, damper)) = &self.semi_active {
-            return self
-                .law_gains()
-                .iter()
-                .map(|g| (g.bounds)(damper))
-                .collect();
-        }
+        let damper = match self.searched {
+            Searched::SemiActive(_, damper) => damper,
+            _ => SemiActiveDamper::default(),
+        };
         let controller = |i: usize| {
             let (lo, hi) = t.bounds[i];
             Param {
@@ -309,33 +383,41 @@ impl DecisionVector {
                 scale: t.design.scales[i],
             }
         };
-        match self.force_loop {
-            ForceLoopKind::Pid => (0..TUNED_NAMES.len()).map(controller).collect(),
-            _ => (0..SLIDING)
-                .map(controller)
-                .chain(self.loop_gains().iter().map(|g| t.loop_bound(g.key)))
+        let mut params: Vec<Param> = match self.searched {
+            Searched::Fstsmc => (0..SLIDING).map(controller).collect(),
+            _ => self
+                .law_gains()
+                .iter()
+                .map(|g| t.law_bound(g, &damper))
                 .collect(),
+        };
+        if self.through_loop() {
+            match self.force_loop {
+                ForceLoopKind::Pid => params.extend((SLIDING..TUNED_NAMES.len()).map(controller)),
+                _ => params.extend(self.loop_gains().iter().map(|g| t.loop_bound(g.key))),
+            }
         }
+        params
     }
 
     /// The vector of a candidate.
     pub fn of(&self, c: &Candidate) -> Vec<f64> {
-        if self.semi_active.is_some() {
-            return self.law_gains().iter().map(|g| (g.get)(&c.gains)).collect();
-        }
         let tuned = c.gains.tuned_vector();
-        match self.force_loop {
-            ForceLoopKind::Pid => tuned.to_vec(),
-            _ => tuned[..SLIDING]
-                .iter()
-                .copied()
-                .chain(self.loop_gains().iter().map(|g| (g.get)(&c.force_loop)))
-                .collect(),
+        let mut v: Vec<f64> = match self.searched {
+            Searched::Fstsmc => tuned[..SLIDING].to_vec(),
+            _ => self.law_gains().iter().map(|g| (g.get)(&c.gains)).collect(),
+        };
+        if self.through_loop() {
+            match self.force_loop {
+                ForceLoopKind::Pid => v.extend_from_slice(&tuned[SLIDING..]),
+                _ => v.extend(self.loop_gains().iter().map(|g| (g.get)(&c.force_loop))),
+            }
         }
+        v
     }
 
     /// `base` with the entries of `v` (of length [`Self::len`]) written in; the kind of
-    /// `base.force_loop` becomes this vector's.
+    /// `base.force_loop` becomes this vector's (a semi-active law's keeps `base`'s loop).
     pub fn apply(&self, base: &Candidate, v: &[f64]) -> Candidate {
         assert_eq!(
             v.len(),
@@ -344,11 +426,21 @@ impl DecisionVector {
             self.force_loop,
             self.len()
         );
-        if self.semi_active.is_some() {
-            let mut gains = base.gains;
-            for (g, &value) in self.law_gains().iter().zip(v) {
-                (g.set)(&mut gains, value);
+        let mut gains = base.gains;
+        let head = self.head_names().len();
+        match self.searched {
+            Searched::Fstsmc => {
+                let mut tuned = gains.tuned_vector();
+                tuned[..SLIDING].copy_from_slice(&v[..SLIDING]);
+                gains = gains.with_tuned_vector(&tuned);
             }
+            _ => {
+                for (g, &value) in self.law_gains().iter().zip(v) {
+                    (g.set)(&mut gains, value);
+                }
+            }
+        }
+        if self.is_semi_active() {
             return Candidate {
                 gains,
                 force_loop: base.force_loop,
@@ -358,17 +450,19 @@ impl DecisionVector {
             kind: self.force_loop,
             ..base.force_loop
         };
-        let gains = match self.force_loop {
-            ForceLoopKind::Pid => base.gains.with_tuned_vector(v),
+        let rest = &v[head..];
+        match self.force_loop {
+            ForceLoopKind::Pid if self.through_loop() => {
+                let mut tuned = gains.tuned_vector();
+                tuned[SLIDING..].copy_from_slice(rest);
+                gains = gains.with_tuned_vector(&tuned);
+            }
             _ => {
-                let mut tuned = base.gains.tuned_vector();
-                tuned[..SLIDING].copy_from_slice(&v[..SLIDING]);
-                for (g, &value) in self.loop_gains().iter().zip(&v[SLIDING..]) {
+                for (g, &value) in self.loop_gains().iter().zip(rest) {
                     (g.set)(&mut force_loop, value);
                 }
-                base.gains.with_tuned_vector(&tuned)
             }
-        };
+        }
         Candidate { gains, force_loop }
     }
 }
@@ -469,6 +563,73 @@ mod tests {
         let sky = DecisionVector::semi_active(SemiActiveLaw::Skyhook, damper, ForceLoopKind::Pid);
         let p = sky.params(&TuneSettings::for_road(crate::road::RoadKind::Bump))[0];
         assert_eq!((p.lo, p.hi), (300.0, 30000.0));
+    }
+
+    #[test]
+    fn lqrs_vector_is_its_weights_then_fstsmcs_loop_part_and_none_on_the_ideal_actuator() {
+        let base = Candidate {
+            gains: Gains::paper(),
+            force_loop: ForceLoopGains::default(),
+        };
+        let t = TuneSettings::for_road(crate::road::RoadKind::Bump);
+        for kind in ForceLoopKind::ALL {
+            let fstsmc = DecisionVector::new(kind);
+            let lqr = DecisionVector::lqr(kind, true);
+            // the same loop part as fstsmc's, after the two weights
+            assert_eq!(lqr.names()[..2], LQR_WEIGHTS);
+            assert_eq!(lqr.names()[2..], fstsmc.names()[SLIDING..], "{kind}");
+            assert_eq!(lqr.params(&t)[2..], fstsmc.params(&t)[SLIDING..], "{kind}");
+            let v: Vec<f64> = (0..lqr.len()).map(|i| 2.5 + i as f64).collect();
+            let c = lqr.apply(&base, &v);
+            assert_eq!(lqr.of(&c), v, "{kind}: round trip");
+            assert_eq!((c.gains.lqr_rho_tyre, c.gains.lqr_rho_defl), (2.5, 3.5));
+            // the sliding-mode gains stay the base's
+            assert_eq!(
+                c.gains.tuned_vector()[..SLIDING],
+                base.gains.tuned_vector()[..SLIDING]
+            );
+            assert_eq!(c.force_loop.kind, kind);
+            // fstsmc's vector with the same loop entries moves the same loop gains
+            let mut fv = fstsmc.of(&base);
+            fv[SLIDING..].copy_from_slice(&v[2..]);
+            let f = fstsmc.apply(&base, &fv);
+            assert_eq!(f.force_loop, c.force_loop, "{kind}");
+            assert_eq!(
+                f.gains.tuned_vector()[SLIDING..],
+                c.gains.tuned_vector()[SLIDING..]
+            );
+            // the ideal actuator runs no loop: the weights alone
+            let ideal = DecisionVector::lqr(kind, false);
+            assert_eq!(ideal.names(), LQR_WEIGHTS);
+            let c = ideal.apply(&base, &[0.5, 600.0]);
+            assert_eq!(
+                c.gains,
+                Gains {
+                    lqr_rho_tyre: 0.5,
+                    lqr_rho_defl: 600.0,
+                    ..base.gains
+                }
+            );
+            assert_eq!(
+                c.force_loop,
+                ForceLoopGains {
+                    kind,
+                    ..base.force_loop
+                }
+            );
+        }
+        // the weights' boxes are clipped-lqr's, and move with [tune.bounds]
+        let clipped = DecisionVector::semi_active(
+            SemiActiveLaw::ClippedLqr,
+            SemiActiveDamper::default(),
+            ForceLoopKind::Pid,
+        );
+        let lqr = DecisionVector::lqr(ForceLoopKind::Pid, false);
+        assert_eq!(lqr.params(&t), clipped.params(&t));
+        let mut moved = t.clone();
+        moved.law_bounds[4] = Some(Param::log(1.0, 10.0));
+        assert_eq!(lqr.params(&moved)[0], Param::log(1.0, 10.0));
+        assert_eq!(lqr.params(&moved)[1], lqr.params(&t)[1]);
     }
 
     #[test]

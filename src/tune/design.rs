@@ -6,8 +6,8 @@
 //! gain).
 //!
 //! # What one candidate costs
-//! A candidate (a decision vector of [`super::decision`]: the FSTSMC's gains, and the gains of
-//! the force loop it runs through) runs once per road `r` and plant `d`: the nominal
+//! A candidate (a decision vector of [`super::decision`]: the FSTSMC's gains or the LQR's
+//! weights, and the gains of the force loop it runs through; or a semi-active law's gains) runs once per road `r` and plant `d`: the nominal
 //! plant (`d = 0`) and the `N` draws of [`crate::robust::draws`]`(seed, N, spread)`, the same
 //! draws for every candidate of every cycle (common random numbers, so two candidates are
 //! compared on the same plants). The controller keeps the nominal design (`Fd = Ms uc` with the
@@ -115,7 +115,7 @@ impl Assessment {
 /// The suspension design problem of a `[tune]` section; see the module documentation.
 #[derive(Debug, Clone)]
 pub struct DesignProblem {
-    /// The mode whose gains are searched: fstsmc, or a semi-active law on the damper.
+    /// The mode whose gains are searched: fstsmc or lqr, or a semi-active law on the damper.
     controller: ControllerKind,
     controller_design: ControllerDesign,
     base: Candidate,
@@ -164,10 +164,15 @@ pub enum DesignError {
         "tune.corners = \"axle\": through the `{0}` force loop the decision vector holds its loop gains, which a gains file keeps for every corner alike ([force_loop]); tune per axle through force_loop.kind = \"pid\", or share the gains (tune.corners = \"shared\")"
     )]
     AxleLoopGains(crate::control::force_loop::ForceLoopKind),
+    /// The centralized LQR of a half or full car, whose weights `tune` does not search yet.
+    #[error(
+        "`controller.kind` = \"lqr\" with vehicle.model = \"{0}\": tune searches the quarter car's lqr (its weights and its force loop's gains); the {0} car's lqr is one centralized design, not tuned here (tune fstsmc or a semi-active law on the car, or lqr on the quarter car)"
+    )]
+    CarLqr(crate::model::car::CarModel),
     /// The mode has no gain to search (the two-state semi-active laws) or is not one `tune`
     /// searches.
     #[error(
-        "`controller.kind` = \"{0}\": tune searches fstsmc's gains, or on the semi-active damper those of skyhook, groundhook, hybrid, sh-add or clipped-lqr; {0} {reason}",
+        "`controller.kind` = \"{0}\": tune searches the gains of fstsmc or lqr on a force actuator, or on the semi-active damper those of skyhook, groundhook, hybrid, sh-add or clipped-lqr; {0} {reason}",
         reason = if .0.is_semi_active() { "switches between c_min and c_max and has no gain to tune" } else { "is not tuned" }
     )]
     NotTunable(ControllerKind),
@@ -194,7 +199,9 @@ impl DesignProblem {
     }
 
     /// [`DesignProblem::new`] for the mode `controller`: fstsmc (its vector through the
-    /// design's force loop), or a semi-active law with gains to search (its vector of
+    /// design's force loop), lqr (its weights, then the same loop gains, none on the ideal
+    /// actuator: [`DecisionVector::lqr`]; each candidate's LQR, and with `[preview]` its
+    /// preview gains, designed afresh from its weights when its controller is built), or a semi-active law with gains to search (its vector of
     /// [`DecisionVector::semi_active`], the boxes from the design's nominal damper), run on the
     /// semi-active roads' scenarios. Any other mode is [`DesignError::NotTunable`].
     pub fn for_controller(
@@ -204,7 +211,11 @@ impl DesignProblem {
         scenario_roads: Vec<RoadScenarios>,
         base_gains: &Gains,
     ) -> Result<Self, DesignError> {
-        let decision = Self::decision_for(controller, &controller_design)?;
+        // no force loop runs on the ideal actuator (Fa = Fd): lqr's vector is its weights
+        let through_loop = scenario_roads
+            .first()
+            .is_none_or(|r| r.active.actuator_kind != crate::model::ActuatorKind::Ideal);
+        let decision = Self::decision_for(controller, &controller_design, through_loop)?;
         let mut roads = Vec::new();
         for scenarios in scenario_roads {
             let kind = scenarios.road;
@@ -272,13 +283,16 @@ impl DesignProblem {
         car: Arc<dyn CarCase>,
         base_gains: &Gains,
     ) -> Result<Self, DesignError> {
-        let decision = Self::decision_for(controller, &controller_design)?;
+        if controller == ControllerKind::Lqr {
+            return Err(DesignError::CarLqr(car.model()));
+        }
+        let decision = Self::decision_for(controller, &controller_design, true)?;
         if t.design.objective.is_empty() && t.design.pareto.is_empty() {
             return Err(DesignError::NoCarObjective(car.model()));
         }
         // a semi-active law's vector holds its own gains only; fstsmc's, a model loop's too
         if t.corners == CornerGains::Axle
-            && decision.semi_active.is_none()
+            && !decision.is_semi_active()
             && !decision.loop_gains().is_empty()
         {
             return Err(DesignError::AxleLoopGains(decision.force_loop));
@@ -336,13 +350,18 @@ impl DesignProblem {
     }
 
     /// The decision vector of mode `controller` (see [`DesignProblem::for_controller`]).
+    /// `through_loop`: whether a force loop runs (not on the ideal actuator), read by lqr's.
     fn decision_for(
         controller: ControllerKind,
         controller_design: &ControllerDesign,
+        through_loop: bool,
     ) -> Result<DecisionVector, DesignError> {
         let decision = match controller.semi_active_law() {
             _ if controller == ControllerKind::Fstsmc => {
                 DecisionVector::new(controller_design.force_loop.kind)
+            }
+            _ if controller == ControllerKind::Lqr => {
+                DecisionVector::lqr(controller_design.force_loop.kind, through_loop)
             }
             Some(law) => DecisionVector::semi_active(
                 law,
@@ -513,7 +532,7 @@ impl DesignProblem {
         }
     }
 
-    /// The mode whose gains are searched (fstsmc, or a semi-active law).
+    /// The mode whose gains are searched (fstsmc or lqr, or a semi-active law).
     pub fn controller(&self) -> ControllerKind {
         self.controller
     }

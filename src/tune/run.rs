@@ -68,6 +68,7 @@ impl TuneError {
                 | Self::Pareto
                 | Self::Design(DesignError::NotTunable(_))
                 | Self::Design(DesignError::NoCarObjective(_))
+                | Self::Design(DesignError::CarLqr(_))
                 | Self::Design(DesignError::CarRoad(_))
                 | Self::Design(DesignError::AxleLoopGains(_))
                 | Self::Design(DesignError::Setup(CostSetupError::Road(_)))
@@ -100,7 +101,8 @@ pub struct Tuned {
     /// Passive with the base gains, assessed on every road and plant.
     pub passive: Assessment,
     /// The tuned mode with the paper's gains (its cost `+inf` if they diverge); for a
-    /// semi-active law, with the defaults of its gains ([`Gains::paper`] holds both).
+    /// semi-active law or lqr, with the defaults of its gains and weights ([`Gains::paper`]
+    /// holds them all; lqr's loop gains are the paper's kp, ki, kd, or the configured loop's).
     pub paper: Assessment,
     /// The tuned mode with the tuned gains.
     pub tuned: Assessment,
@@ -266,9 +268,10 @@ impl Tuning {
             problem,
             &[
                 ("passive", &passive),
-                // a semi-active law's gains start from their defaults, not from a paper
+                // a semi-active law's gains and lqr's weights start from their defaults, not
+                // from a paper
                 (
-                    if kind.is_semi_active() {
+                    if kind.is_semi_active() || kind == ControllerKind::Lqr {
                         "default"
                     } else {
                         "paper"

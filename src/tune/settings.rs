@@ -4,9 +4,10 @@
 //! `[tune]` into [`TuneSettings`]; every default is the `Default` here.
 
 use crate::metrics::MetricInfo;
+use crate::model::SemiActiveDamper;
 use crate::road::RoadKind;
 use crate::tune::abc::AbcSettings;
-use crate::tune::decision::LOOP_GAINS;
+use crate::tune::decision::{LOOP_GAINS, SEMI_ACTIVE_GAINS, SemiActiveGain};
 use crate::tune::optimizer::Optimizer;
 use crate::tune::space::{Param, Scale};
 
@@ -100,6 +101,11 @@ pub struct TuneSettings {
     /// [`LOOP_GAINS`] (`k_f`, `k_v`, `k_c`; default their `bounds`), searched when the FSTSMC
     /// runs through a loop that reads it ([`crate::tune::decision::DecisionVector`]).
     pub loop_bounds: [Param; 3],
+    /// `[tune.bounds]` boxes of the semi-active laws' gains and lqr's weights, in the order of
+    /// [`SEMI_ACTIVE_GAINS`] (`sky_c`, `gnd_c`, `hybrid_alpha`, `sh_add_alpha`,
+    /// `lqr_rho_tyre`, `lqr_rho_defl`); `None` (default): the gain's own box, which for
+    /// `sky_c` and `gnd_c` follows the damper ([`TuneSettings::law_bound`]).
+    pub law_bounds: [Option<Param>; 6],
     /// Roads the cost sums over (default: the configured road).
     pub roads: Vec<RoadKind>,
     /// Objectives on metrics, constraints, scales, robust draws and the Pareto front (default:
@@ -231,6 +237,7 @@ impl TuneSettings {
             weights: CostWeights::default(),
             bounds: PAPER_BOUNDS,
             loop_bounds: LOOP_GAINS.map(|g| g.bounds),
+            law_bounds: [None; 6],
             roads: vec![road],
             design: DesignSettings {
                 archive_size: 100,
@@ -247,5 +254,15 @@ impl TuneSettings {
             .position(|g| g.key == key)
             .unwrap_or_else(|| panic!("`{key}` is not a tuned force-loop gain"));
         self.loop_bounds[i]
+    }
+
+    /// The search box of the semi-active law's gain (or lqr's weight) `g` on `damper`: its
+    /// `[tune.bounds]` box if given, else [`SemiActiveGain::bounds`] of `damper`.
+    pub fn law_bound(&self, g: &SemiActiveGain, damper: &SemiActiveDamper) -> Param {
+        let i = SEMI_ACTIVE_GAINS
+            .iter()
+            .position(|s| s.key == g.key)
+            .unwrap_or_else(|| panic!("`{}` is not a semi-active law's gain", g.key));
+        self.law_bounds[i].unwrap_or_else(|| (g.bounds)(damper))
     }
 }

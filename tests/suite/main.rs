@@ -27,4 +27,5 @@ mod robustness;
 mod semi_active;
 mod standard_optimizers;
 mod tune;
+mod tune_lqr;
 mod tuned_loops;

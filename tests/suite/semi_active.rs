@@ -665,6 +665,74 @@ fn a_short_tune_of_skyhook_on_the_bump_lowers_its_cost_and_reruns_to_the_same_nu
 }
 
 #[test]
+fn tune_bounds_move_the_semi_active_boxes_and_a_bad_box_is_named() {
+    use std::sync::atomic::AtomicBool;
+    let tune = |extra: &str| {
+        let config = semi_active_config(&format!(
+            "[controller]\nkind = \"skyhook\"\n[tune]\ncolony = 10\ncycles = 4\n{extra}"
+        ));
+        let tuning = config.tuning(&config.gains, None).unwrap();
+        let b = tuning.problem().space().bounds().clone();
+        let tuned = tuning.run(&AtomicBool::new(false), &mut |_| {}).unwrap();
+        (config, b, tuned.best.sky_c)
+    };
+    // the default box [c_min, 10 c_max] = [300, 30000] (log10): its tune leaves [3000, 5000]
+    let (_, b, free) = tune("");
+    assert_eq!((b.lo[0], b.hi[0]), (300f64.log10(), 30000f64.log10()));
+    assert!(!(3000.0..=5000.0).contains(&free), "sky_c {free}");
+    // a [lo, hi] box is searched linearly, within it
+    let (config, b, boxed) = tune("[tune.bounds]\nsky_c = [3000, 5000]\n");
+    assert_eq!((b.lo[0], b.hi[0]), (3000.0, 5000.0));
+    assert!((3000.0..=5000.0).contains(&boxed), "sky_c {boxed}");
+    // and the written configuration keeps the box
+    let back = config::from_str(&config.to_toml()).unwrap();
+    assert_eq!(back.tune.law_bounds, config.tune.law_bounds);
+    let (_, b, _) = tune("[tune.bounds]\nsky_c = { lo = 1000, hi = 2000, scale = \"log\" }\n");
+    assert_eq!((b.lo[0], b.hi[0]), (3.0, 2000f64.log10()));
+    // every law's key moves its own box
+    for (law, key, lo, hi) in [
+        ("groundhook", "gnd_c", 500.0, 900.0),
+        ("hybrid", "hybrid_alpha", 0.25, 0.75),
+        ("sh-add", "sh_add_alpha", 5.0, 50.0),
+        ("clipped-lqr", "lqr_rho_tyre", 1.0, 2.0),
+        ("clipped-lqr", "lqr_rho_defl", 3.0, 4.0),
+    ] {
+        let config = semi_active_config(&format!(
+            "[controller]\nkind = \"{law}\"\n[tune.bounds]\n{key} = [{lo}, {hi}]\n"
+        ));
+        let problem = config.design_problem(&config.gains).unwrap();
+        let j = problem.names().iter().position(|n| n == key).unwrap();
+        let b = problem.space().bounds();
+        assert_eq!((b.lo[j], b.hi[j]), (lo, hi), "{law}: {key}");
+    }
+    // a box outside the values the gains take is refused naming the key, the box and the range
+    for (key, value, range) in [
+        ("sky_c", "[-1, 5000]", "(0, inf)"),
+        ("hybrid_alpha", "[0.5, 2]", "[0, 1]"),
+        ("lqr_rho_defl", "[1e-6, 10]", "[0.0001, 10000000]"),
+    ] {
+        let e = config::from_str(&format!(
+            "[actuator]\nkind = \"semi-active\"\n[tune.bounds]\n{key} = {value}\n"
+        ))
+        .unwrap_err()
+        .to_string();
+        assert!(
+            e.contains(&format!("tune.bounds.{key}")) && e.contains(range),
+            "{key}: {e}"
+        );
+    }
+    let d = dir("bounds");
+    std::fs::write(
+        d.join("bad.toml"),
+        "[actuator]\nkind = \"semi-active\"\n[tune.bounds]\nsky_c = [0, 100]\n",
+    )
+    .unwrap();
+    let (code, _, stderr) = susp(&d, &["tune", "--config", "bad.toml", "--out", "x"]);
+    assert_eq!(code, 2, "{stderr}");
+    assert!(stderr.contains("tune.bounds.sky_c"), "{stderr}");
+}
+
+#[test]
 fn each_semi_active_law_tunes_its_own_gains_and_the_two_state_laws_are_refused() {
     let expected: [(&str, &[&str]); 5] = [
         ("skyhook", &["sky_c"]),
@@ -779,7 +847,7 @@ fn tune_on_the_semi_active_damper_writes_gains_that_simulate_and_rerun_reproduce
     );
     assert_eq!(code, 2, "{stderr}");
     assert!(stderr.contains("no gain to tune"), "{stderr}");
-    let (code, _, stderr) = susp(&d, &["tune", "--controller", "lqr", "--out", "y"]);
+    let (code, _, stderr) = susp(&d, &["tune", "--controller", "stsmc", "--out", "y"]);
     assert_eq!(code, 2, "{stderr}");
     assert!(stderr.contains("fstsmc"), "{stderr}");
 }

@@ -189,6 +189,9 @@ pub(super) fn run(
             // the law's gains; no force loop runs on the damper
             text.push_str(&semi_active_keys(problem.controller(), &c.gains));
         } else {
+            if problem.controller() == ControllerKind::Lqr {
+                text.push_str(&crate::io::report::tune::lqr_keys(&c.gains));
+            }
             text.push_str(&force_loop_table(&c.force_loop));
         }
         if problem.corners() == crate::tune::car::CornerGains::Axle {

@@ -31,7 +31,9 @@ pub fn gains_toml(
     )
 }
 
-/// [`gains_toml`] of the tuned mode `controller`. For a semi-active law the header names it,
+/// [`gains_toml`] of the tuned mode `controller`. For lqr the header says how to run it and
+/// its two weights follow the eight keys (of which it reads the pid loop's kp, ki, kd), then
+/// the `[force_loop]` table as for fstsmc. For a semi-active law the header names it,
 /// the eight keys are the base gains (which it does not read) and its tuned gains follow
 /// ([`semi_active_keys`]); no `[force_loop]` table, since no force loop runs on the damper.
 pub fn gains_toml_for(
@@ -46,6 +48,10 @@ pub fn gains_toml_for(
     let mut text = if semi_active {
         format!(
             "# {controller} gains found by `susp tune` on the semi-active damper (read them with `susp simulate --actuator semi-active --controller {controller} --gains FILE`); the eight fstsmc keys are the base gains, which {controller} does not read\n"
+        )
+    } else if controller == ControllerKind::Lqr {
+        String::from(
+            "# lqr weights found by `susp tune` (read them with `susp simulate --controller lqr --gains FILE`, with the same config: its [preview] gives the preview gains of these weights); the five sliding-mode keys are the base gains, which lqr does not read\n",
         )
     } else {
         String::from(
@@ -84,6 +90,9 @@ pub fn gains_toml_for(
     if semi_active {
         text.push_str(&semi_active_keys(controller, best));
     } else {
+        if controller == ControllerKind::Lqr {
+            text.push_str(&lqr_keys(best));
+        }
         text.push_str(&force_loop_table(force_loop));
     }
     text
@@ -116,6 +125,14 @@ pub fn semi_active_keys(controller: ControllerKind, gains: &Gains) -> String {
         }
     }
     text
+}
+
+/// The lines `key = value` of lqr's two weights, which its tune searches.
+pub fn lqr_keys(gains: &Gains) -> String {
+    format!(
+        "lqr_rho_tyre = {:?}\nlqr_rho_defl = {:?}\n",
+        gains.lqr_rho_tyre, gains.lqr_rho_defl
+    )
 }
 
 /// The `[force_loop]` table of a gains file tuned through a model loop: its `kind` and the loop
