@@ -181,3 +181,28 @@ def test_preview_lqr_is_the_clis_and_beats_causal_lqr(cli, tmp_path):
     assert run.provenance["config"]["preview"]["time_s"] == 0.2
     causal = susp.simulate("random", "lqr", config={"actuator": {"kind": "ideal"}})
     assert run.metrics["rms_body_accel_m_s2"] < 0.85 * causal.metrics["rms_body_accel_m_s2"]
+
+
+@pytest.mark.parametrize("actuator", ["ideal", "hydraulic"])
+def test_preview_lqr_columns_are_the_clis_csv(cli, tmp_path, actuator):
+    # [preview] time_s = 0.2 through a config file and through the dict: every column of the
+    # run is the CLI's CSV to the bit (the preview gains, the sensor's window and the
+    # feedforward in the run loop are the core's), on both force actuators
+    text = f'[actuator]\nkind = "{actuator}"\n[preview]\ntime_s = 0.2\n'
+    path = tmp_path / "preview.toml"
+    path.write_text(text)
+    flags = ["--road", "random", "--controller", "lqr", "--duration", "1.5", "--every", "11"]
+    done = cli.run("simulate", "--config", str(path), *flags)
+    assert done.returncode == 0, done.stderr
+    expected = read_csv(cli.out / "random-lqr.csv")
+    config = {"actuator": {"kind": actuator}, "preview": {"time_s": 0.2}}
+    for given in (str(path), config):
+        run = susp.simulate("random", "lqr", config=given, duration=1.5, every=11)
+        assert run.provenance["config"]["preview"]["time_s"] == 0.2
+        assert len(run) == len(expected["t"])
+        for name in susp.COLUMNS:
+            assert same_bits(getattr(run, name), expected[name]), (actuator, name)
+    # and the preview moved the run: causal lqr's columns differ
+    causal = susp.simulate("random", "lqr", config={"actuator": {"kind": actuator}},
+                           duration=1.5, every=11)
+    assert not same_bits(causal.acc, expected["acc"])

@@ -71,7 +71,12 @@ pub fn gains_toml_for(
             ""
         }
     ));
-    if force_loop.kind != ForceLoopKind::Pid && !semi_active {
+    if force_loop.kind != ForceLoopKind::Pid && controller == ControllerKind::Lqr {
+        text.push_str(&format!(
+            "# tuned through the `{}` force loop, whose tuned gains are in [force_loop] below: simulate --controller lqr --gains runs lqr through it (kp, ki, kd are not read by it; compare and figures --gains give a file's loop gains and gains to fstsmc and the semi-active laws only)\n",
+            force_loop.kind.name(),
+        ));
+    } else if force_loop.kind != ForceLoopKind::Pid && !semi_active {
         text.push_str(&format!(
             "# tuned through the `{}` force loop, whose tuned gains are in [force_loop] below: simulate, compare and figures --gains run them through it (kp, ki, kd are not read by it)\n",
             force_loop.kind.name(),
