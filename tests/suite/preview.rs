@@ -181,7 +181,7 @@ fn the_half_cars_rear_preview_from_the_front_measures_its_predicted_stationary_r
                 [sim]\ndt = 1e-3\nts = 1e-3\nduration = 400\n[road.random]\nn_min = 0.002\nn_max = 10\n";
     let text = format!("{base}[preview]\nrear_from_front = true\n");
     let m = half_car_metrics(&text, RoadKind::Random, ControllerKind::Lqr);
-    let c = m.car.clone().unwrap();
+    let c = m.car.unwrap();
     let config = config::from_str(&text).unwrap();
     let h =
         HalfCarPreview::new(&config.car::<2>(ControllerKind::Lqr), &config.random, 1e-3).unwrap();
