@@ -69,6 +69,35 @@ def test_a_cars_columns_are_the_clis_csv(cli, config, model, road, controller):
         assert run.metrics[r[0]] == float(r[column]), r[0]
 
 
+def test_the_half_cars_rear_preview_from_the_front_is_the_clis_csv(cli, tmp_path):
+    """`[preview] rear_from_front` on the half car's centralized lqr (docs/preview.md): the
+    same bits from Python as from the CLI, and a run other than the causal lqr's."""
+    config = tmp_path / "half-preview.toml"
+    config.write_text(HALF.read_text() + "\n[preview]\nrear_from_front = true\n")
+    done = cli.run(
+        "simulate",
+        "--config",
+        str(config),
+        "--road",
+        "random",
+        "--controller",
+        "lqr",
+        "--duration",
+        "0.7",
+        "--every",
+        "7",
+    )
+    assert done.returncode == 0, done.stderr
+    header, body = read_csv(cli.out / "random-lqr.csv")
+    run = susp.simulate("random", "lqr", config=config, duration=0.7, every=7)
+    assert tuple(header) == tuple(run.columns)
+    for i, name in enumerate(header):
+        expected = np.array([float(r[i]) for r in body])
+        assert same_bits(run.columns[name], expected), name
+    causal = susp.simulate("random", "lqr", config=HALF, duration=0.7, every=7)
+    assert not same_bits(run.columns["seat_acc"], causal.columns["seat_acc"])
+
+
 def metrics_csv_rows(path: Path) -> dict[tuple[str, str], dict[str, str]]:
     header, body = read_csv(path)
     return {(r[0], r[1]): dict(zip(header[2:], r[2:])) for r in body}
