@@ -1,6 +1,9 @@
-//! LQ preview control of the sampled half car: the rear wheel previews the road the front wheel
-//! has just rolled over (the wheelbase `L` at speed `v` is a preview of `tau = L / v`), and a
-//! camera may add the road ahead of the front wheel.
+//! LQ preview control of the sampled half and full car: each rear wheel previews the road its
+//! front wheel has just rolled over (the wheelbase `L` at speed `v` is a preview of
+//! `tau = L / v`), and a camera may add the road ahead of the front wheels. The design
+//! ([`car_preview_design`]) is the car's with one preview chain per wheel; the stationary RMS
+//! values ([`HalfCarPreview`]) are the half car's (on the full car's two tracks the road's warp
+//! drifts, [`super::car`]).
 //!
 //! # The sampled car
 //! The linear car of [`super::car`] relative to the road, `dx_rel/dt = A x_rel + B u - R w`,
@@ -109,7 +112,7 @@ impl SampledCar {
     }
 }
 
-/// The samples of road velocity the controller knows ahead of each axle of the half car.
+/// The samples of road velocity the controller knows ahead of each axle.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub struct PreviewSteps {
     /// Of the front wheel's road (a camera): `nf`.
@@ -127,10 +130,10 @@ pub struct CarPreviewDesign {
     pub ts_s: f64,
     /// Feedback gain K (C x n) on `x_rel`; the rows of corners without an actuator are 0.
     pub gain: DMatrix<f64>,
-    /// `Kf_j` (each C) on the front road velocity `j` samples ahead [N s/m].
-    pub front_gains: Vec<DVector<f64>>,
-    /// `Kr_j` (each C) on the rear road velocity `j` samples ahead [N s/m].
-    pub rear_gains: Vec<DVector<f64>>,
+    /// Per wheel (the car's corner order), the gains `K_j` (each C, one per corner's force) on
+    /// that wheel's road velocity `j` samples ahead [N s/m]: `Kf_j` at a front wheel, `Kr_j` at
+    /// a rear one.
+    pub wheel_gains: Vec<Vec<DVector<f64>>>,
     /// The discrete Riccati solution P.
     pub p: DMatrix<f64>,
     /// Relative residual of the Riccati equation at P.
@@ -191,12 +194,22 @@ pub fn car_preview_design(
             })
             .collect()
     };
+    // the front wheels are the first half of the corners (front, rear; fl, fr, rl, rr)
+    let wheel_gains = (0..car.corners)
+        .map(|w| {
+            let n = if w < car.corners / 2 {
+                steps.front
+            } else {
+                steps.rear
+            };
+            preview(w, n)
+        })
+        .collect();
     Ok(CarPreviewDesign {
         weights: *weights,
         ts_s: sampled.ts_s,
         gain: spread(&k_active),
-        front_gains: preview(0, steps.front),
-        rear_gains: preview(1, steps.rear),
+        wheel_gains,
         p,
         residual_rel,
     })
@@ -334,17 +347,18 @@ impl HalfCarPreview {
     fn weights_of(&self, design: &CarPreviewDesign) -> Result<Responses, AnalysisError> {
         let s = &self.sampled;
         let d = self.delay_steps as isize;
-        let (nf, nr) = (design.front_gains.len(), design.rear_gains.len());
+        let (front_gains, rear_gains) = (&design.wheel_gains[0], &design.wheel_gains[1]);
+        let (nf, nr) = (front_gains.len(), rear_gains.len());
         let c = self.car.corners;
         // the taps m of w_f[k+m]: the rear wheel's road at -D, the front's at 0, the sums'
         let first = -d;
         let last = 0.max(nf as isize - 1).max(nr as isize - 1 - d);
         let taps = (last - first + 1) as usize;
         let mut f = vec![DVector::zeros(c); taps];
-        for (j, k) in design.front_gains.iter().enumerate() {
+        for (j, k) in front_gains.iter().enumerate() {
             f[(j as isize - first) as usize] += k;
         }
-        for (j, k) in design.rear_gains.iter().enumerate() {
+        for (j, k) in rear_gains.iter().enumerate() {
             f[(j as isize - d - first) as usize] += k;
         }
         let ac = &s.phi - &s.gamma_force * &design.gain;

@@ -356,21 +356,15 @@ impl Config {
     }
 
     /// What a run of this half or full car cannot do yet that the configuration asks for (road
-    /// preview; a one-side bump under the half car), as the message `what` (the command or
-    /// function) refuses it with; `None` when it runs.
+    /// preview through the per-corner lqr; a one-side bump under the half car), as the message
+    /// `what` (the command or function) refuses it with; `None` when it runs.
     pub fn car_support_problem(&self, what: &str) -> Option<String> {
         let model = self.car.model;
         let sees_ahead = self.preview.time_s > 0.0 || self.preview.rear_from_front;
-        if sees_ahead && model == CarModel::Full {
+        if sees_ahead && !self.car.lqr_centralized {
             return Some(format!(
-                "`preview.time_s` = {}: road preview runs on the quarter and the half car; with vehicle.model = \"full\" {what} has no preview yet",
-                self.preview.time_s
+                "`controller.lqr` = \"per-corner\": {what} on the {model} car previews the road (`[preview]`) through its centralized lqr only; set controller.lqr = \"centralized\" or remove [preview]"
             ));
-        }
-        if sees_ahead && model == CarModel::Half && !self.car.lqr_centralized {
-            return Some(
-                "`controller.lqr` = \"per-corner\": the half car's road preview (`[preview]`) runs through its centralized lqr; set controller.lqr = \"centralized\" or remove [preview]".into(),
-            );
         }
         if model == CarModel::Half && self.car.side != Side::Both {
             return Some(format!(

@@ -562,18 +562,11 @@ pub fn from_table(doc: &Table) -> Result<Config, Vec<Problem>> {
     let mut s = Section::of(doc, "", "preview", &mut p);
     root.known("preview");
     let preview = read_preview(&mut s, random.speed_m_s, &mut p);
-    if preview.rear_from_front && model != CarModel::Half {
+    if preview.rear_from_front && model == CarModel::Quarter {
         p.push(Problem {
             key: s.key_path("rear_from_front"),
             value: "true".into(),
-            rule: format!(
-                "is the half car's (its rear wheel previews the road its front wheel has rolled over); vehicle.model = \"{model}\" {}",
-                if model == CarModel::Quarter {
-                    "has one wheel: remove it or set vehicle.model = \"half\""
-                } else {
-                    "has no preview yet: use vehicle.model = \"half\""
-                }
-            ),
+            rule: "is the half and full car's (a rear wheel previews the road its front wheel has rolled over); the quarter car has one wheel: remove it or set vehicle.model = \"half\" or \"full\"".into(),
         });
     }
     s.finish(&mut p);

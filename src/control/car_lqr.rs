@@ -14,17 +14,17 @@
 //! `dxr/dt` the difference of the last two road samples at each wheel (0 at the first), as the
 //! quarter car's [`super::lqr`].
 //!
-//! # Preview on the half car
+//! # Preview
 //! With a [`CarPreviewSpec`] the law is the sampled preview LQR of
 //! [`crate::analysis::car_preview`]: `K` of the car sampled at `Ts` and the feedforward
-//! `-sum_j Kf_j w_f[k+j] - sum_j Kr_j w_r[k+j]` of the road ahead of each axle. The front
-//! wheel's window is the camera's (`[preview] time_s`, its noise and spacing); the rear
-//! wheel's is the front track `delay_s` later, `time_s + floor(delay_s / Ts) Ts` long with
-//! `rear_from_front` (the road the front wheel has rolled over is known exactly in this model:
-//! the points enter the window when the front wheel reaches them, without a camera, or the
-//! camera's measurements, with its own draws of the error, when they are ahead of it), else
-//! `time_s`. The feedforward's rate for the model force loops is the difference of its last
-//! two samples, as the quarter car's.
+//! `-sum_w sum_j K_wj w_w[k+j]` of the road ahead of every wheel `w`, each wheel with a window
+//! of its own. A front wheel's window is the camera's on its track (`[preview] time_s`, its
+//! noise and spacing); a rear wheel's is its track `delay_s` later, `time_s + floor(delay_s /
+//! Ts) Ts` long with `rear_from_front` (the road its front wheel has rolled over is known
+//! exactly in this model: the points enter the window when the front wheel reaches them,
+//! without a camera, or the camera's measurements, with their own draws of the error, when they
+//! are ahead of it), else `time_s`. The feedforward's rate for the model force loops is the
+//! difference of its last two samples, as the quarter car's.
 
 use super::preview::{PreviewSettings, PreviewWindow};
 use super::{ControllerDesign, ForceLoop, Gains};
@@ -86,15 +86,14 @@ impl CarPreviewSpec {
     }
 }
 
-/// The windows of the road ahead of each axle and their feedforward (module doc).
+/// One window of the road ahead per wheel and their feedforward (module doc).
 #[derive(Debug, Clone)]
-struct AxlePreview<L, const C: usize> {
-    front: PreviewWindow,
-    rear: PreviewWindow,
-    /// `Kf_j` per corner, j = 0 .. nf-1, per lane [N s/m].
-    front_gains: [Vec<L>; C],
-    /// `Kr_j` per corner, j = 0 .. nr-1, per lane [N s/m].
-    rear_gains: [Vec<L>; C],
+struct WheelPreview<L, const C: usize> {
+    /// Each wheel's window, in the car's corner order.
+    windows: Vec<PreviewWindow>,
+    /// Per corner (the force) and wheel (the road), the gains `K_j`, j = 0 .. n-1, per lane
+    /// [N s/m].
+    gains: Vec<Vec<Vec<L>>>,
     delay_s: f64,
     /// The feedforward of the last sample and the one before, for dFd/dt.
     force_n: [L; C],
@@ -103,17 +102,30 @@ struct AxlePreview<L, const C: usize> {
     seen: usize,
 }
 
-impl<L: Lane, const C: usize> AxlePreview<L, C> {
-    /// Reads the road ahead of both axles at the sample at `t_s`; `road` is the front wheel's
-    /// track by time.
-    fn see(&mut self, t_s: f64, road: &dyn Fn(f64) -> f64) {
+impl<L: Lane, const C: usize> WheelPreview<L, C> {
+    /// The track a wheel runs on (0 left, 1 right; the half car has one) and whether it is a
+    /// rear wheel.
+    fn place(wheel: usize) -> (usize, bool) {
+        let track = if C == 4 { wheel % 2 } else { 0 };
+        (track, wheel >= C / 2)
+    }
+
+    /// Reads the road ahead of every wheel at the sample at `t_s`; `road` gives the left and
+    /// right tracks' heights by time at the front axle.
+    fn see(&mut self, t_s: f64, road: &dyn Fn(f64) -> [f64; 2]) {
         let delay_s = self.delay_s;
-        self.rear.see(t_s, &|t| road(t - delay_s));
-        self.front.see(t_s, road);
+        for (w, window) in self.windows.iter_mut().enumerate() {
+            let (track, rear) = Self::place(w);
+            let behind = if rear { delay_s } else { 0.0 };
+            window.see(t_s, &|t| road(t - behind)[track]);
+        }
         self.previous_force_n = self.force_n;
         self.force_n = std::array::from_fn(|c| {
-            self.front.feedforward(&self.front_gains[c])
-                + self.rear.feedforward(&self.rear_gains[c])
+            let mut sum = L::splat(0.0);
+            for (window, gains) in self.windows.iter().zip(&self.gains[c]) {
+                sum = sum + window.feedforward(gains);
+            }
+            sum
         });
         self.seen += 1;
     }
@@ -127,8 +139,9 @@ impl<L: Lane, const C: usize> AxlePreview<L, C> {
     }
 
     fn reset(&mut self) {
-        self.front.reset();
-        self.rear.reset();
+        for w in &mut self.windows {
+            w.reset();
+        }
         self.force_n = [L::splat(0.0); C];
         self.previous_force_n = [L::splat(0.0); C];
         self.seen = 0;
@@ -155,7 +168,7 @@ pub struct CarLqr<L, const C: usize> {
     /// 1 once a sample has been seen, else 0.
     primed: L,
     /// The road ahead of each axle, with a preview.
-    preview: Option<Box<AxlePreview<L, C>>>,
+    preview: Option<Box<WheelPreview<L, C>>>,
 }
 
 /// The gain of the centralized LQR of `car` for `gains`' weights (C x n on `x_rel`).
@@ -198,10 +211,7 @@ impl<L: Lane, const C: usize> CarLqr<L, C> {
     /// Lane `i` runs the LQR designed for `gains[i]` on the nominal car `nominal[i]`, over the
     /// plant `car` (its lever arms for the corners' states), each corner's force loop built
     /// from `corner_designs(c)` (one design per lane) with `gains`; with `preview` that sees
-    /// ahead (the half car only), the sampled preview LQR (module doc).
-    ///
-    /// # Panics
-    /// With a preview on a car other than the half car (the configuration refuses it).
+    /// ahead, the sampled preview LQR (module doc).
     pub fn for_lanes(
         car: CarDynamics<L, C>,
         gains: &[Gains],
@@ -212,14 +222,10 @@ impl<L: Lane, const C: usize> CarLqr<L, C> {
         assert!(gains.len() == L::WIDTH && nominal.len() == L::WIDTH);
         let ts_s = corner_designs(0)[0].ts_s;
         let preview = preview.filter(|p| p.sees_ahead(ts_s));
-        assert!(
-            preview.is_none() || C == 2,
-            "road preview of the centralized lqr runs on the half car"
-        );
         let n = body_states(C) + 2 * C;
         let mut products: Vec<[Vec<f64>; 5]> = Vec::with_capacity(L::WIDTH);
-        // per lane: each corner's front and rear preview gains
-        let mut lane_preview: Vec<[Vec<Vec<f64>>; 2]> = Vec::with_capacity(L::WIDTH);
+        // per lane, wheel and corner: the preview gains over j
+        let mut lane_preview: Vec<Vec<Vec<Vec<f64>>>> = Vec::with_capacity(L::WIDTH);
         for i in 0..L::WIDTH {
             let same = i > 0
                 && gains[i].lqr_rho_tyre == gains[i - 1].lqr_rho_tyre
@@ -240,10 +246,7 @@ impl<L: Lane, const C: usize> CarLqr<L, C> {
                     let per_corner = |g: &[nalgebra::DVector<f64>]| -> Vec<Vec<f64>> {
                         (0..C).map(|c| g.iter().map(|k| k[c]).collect()).collect()
                     };
-                    lane_preview.push([
-                        per_corner(&design.front_gains),
-                        per_corner(&design.rear_gains),
-                    ]);
+                    lane_preview.push(design.wheel_gains.iter().map(|g| per_corner(g)).collect());
                     (lin, design.gain)
                 }
             };
@@ -261,36 +264,44 @@ impl<L: Lane, const C: usize> CarLqr<L, C> {
                 .map(|j| L::from_fn(|i| products[i][m][j]))
                 .collect()
         };
-        let axle_preview = preview.map(|spec| {
-            let gains_of = |axle: usize| -> [Vec<L>; C] {
-                std::array::from_fn(|c| {
-                    let len = lane_preview[0][axle][c].len();
-                    (0..len)
-                        .map(|j| L::from_fn(|i| lane_preview[i][axle][c][j]))
-                        .collect()
-                })
-            };
+        let wheel_preview = preview.map(|spec| {
             let steps = spec.steps(ts_s);
             let camera = spec.settings;
-            // the rear's window: the camera's points with draws of their own, or (no camera)
-            // the road the front wheel has rolled over, exact
-            let rear_sensor = if camera.time_s > 0.0 {
-                PreviewSettings {
-                    seed: camera.seed.wrapping_add(1),
-                    ..camera
-                }
-            } else {
-                PreviewSettings {
-                    noise_m: 0.0,
-                    spacing_m: None,
-                    ..camera
-                }
-            };
-            Box::new(AxlePreview {
-                front: PreviewWindow::new(&camera, ts_s, steps.front),
-                rear: PreviewWindow::new(&rear_sensor, ts_s, steps.rear),
-                front_gains: gains_of(0),
-                rear_gains: gains_of(1),
+            let windows = (0..C)
+                .map(|w| {
+                    let (_, rear) = WheelPreview::<L, C>::place(w);
+                    // each window draws its own errors; a rear wheel without a camera reads
+                    // the road its front wheel has rolled over, exact
+                    let sensor = if rear && camera.time_s <= 0.0 {
+                        PreviewSettings {
+                            noise_m: 0.0,
+                            spacing_m: None,
+                            ..camera
+                        }
+                    } else {
+                        PreviewSettings {
+                            seed: camera.seed.wrapping_add(w as u64),
+                            ..camera
+                        }
+                    };
+                    PreviewWindow::new(&sensor, ts_s, if rear { steps.rear } else { steps.front })
+                })
+                .collect();
+            let gains = (0..C)
+                .map(|c| {
+                    (0..C)
+                        .map(|w| {
+                            let len = lane_preview[0][w][c].len();
+                            (0..len)
+                                .map(|j| L::from_fn(|i| lane_preview[i][w][c][j]))
+                                .collect()
+                        })
+                        .collect()
+                })
+                .collect();
+            Box::new(WheelPreview {
+                windows,
+                gains,
                 delay_s: spec.delay_s,
                 force_n: [L::splat(0.0); C],
                 previous_force_n: [L::splat(0.0); C],
@@ -312,7 +323,7 @@ impl<L: Lane, const C: usize> CarLqr<L, C> {
             inv_ts: L::splat(1.0 / ts_s),
             previous_road_m: [L::splat(0.0); C],
             primed: L::splat(0.0),
-            preview: axle_preview,
+            preview: wheel_preview,
         }
     }
 
@@ -385,8 +396,14 @@ impl<L: Lane, S: States<L>, const C: usize> Controller<L, S, [L; C], [L; C]> for
         command
     }
 
+    /// One track under both sides (see [`Self::see_tracks`]).
     #[inline(always)]
     fn see_road(&mut self, t_s: f64, road: &dyn Fn(f64) -> f64) {
+        Controller::<L, S, [L; C], [L; C]>::see_tracks(self, t_s, &|t| [road(t); 2]);
+    }
+
+    #[inline(always)]
+    fn see_tracks(&mut self, t_s: f64, road: &dyn Fn(f64) -> [f64; 2]) {
         if let Some(p) = &mut self.preview {
             p.see(t_s, road);
         }

@@ -100,6 +100,16 @@ impl<L: Lane, S: States<L>, const C: usize> Controller<L, S, [L; C], [L; C]>
         }
     }
 
+    #[inline(always)]
+    fn see_tracks(&mut self, t_s: f64, road: &dyn Fn(f64) -> [f64; 2]) {
+        match self {
+            CarController::Decentralized(d) => {
+                Controller::<L, S, [L; C], [L; C]>::see_tracks(d, t_s, road)
+            }
+            CarController::Lqr(l) => Controller::<L, S, [L; C], [L; C]>::see_tracks(l, t_s, road),
+        }
+    }
+
     fn reset(&mut self) {
         match self {
             CarController::Decentralized(d) => Controller::<L, S, [L; C], [L; C]>::reset(d),

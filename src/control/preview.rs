@@ -36,8 +36,8 @@ pub struct PreviewSettings {
     pub speed_m_s: f64,
     /// Seed of the height errors (default 1).
     pub seed: u64,
-    /// The half car's rear wheel previews the road its front wheel has rolled over, the
-    /// wheelbase / speed ahead (default false; [`crate::analysis::car_preview`]).
+    /// On the half and full car each rear wheel previews the road its front wheel has rolled
+    /// over, the wheelbase / speed ahead (default false; [`crate::analysis::car_preview`]).
     pub rear_from_front: bool,
 }
 

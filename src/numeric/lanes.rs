@@ -378,9 +378,10 @@ pub trait WheelHeights: Copy + Default + std::fmt::Debug {
     /// The height the divergence check bounds displacements from: the tyre's, or the mean of
     /// the wheels'.
     fn reference_m(&self) -> f64;
-    /// The height a controller's road preview reads ([`crate::sim::Controller::see_road`]):
-    /// the tyre's, or the first (front, left) wheel's, whose track the others follow.
-    fn preview_m(&self) -> f64;
+    /// The heights a controller's road preview reads ([`crate::sim::Controller::see_tracks`]):
+    /// the left and right front wheels' (the tyre's twice for the quarter car, the front
+    /// wheel's twice for the half car, whose one track the rear wheel follows).
+    fn tracks_m(&self) -> [f64; 2];
 }
 
 impl WheelHeights for f64 {
@@ -394,8 +395,8 @@ impl WheelHeights for f64 {
         *self
     }
     #[inline(always)]
-    fn preview_m(&self) -> f64 {
-        *self
+    fn tracks_m(&self) -> [f64; 2] {
+        [*self; 2]
     }
 }
 
@@ -413,8 +414,9 @@ where
         self.iter().sum::<f64>() / C as f64
     }
     #[inline(always)]
-    fn preview_m(&self) -> f64 {
-        self[0]
+    fn tracks_m(&self) -> [f64; 2] {
+        // the full car's corners are fl, fr, rl, rr; the half car's front, rear
+        [self[0], self[if C == 4 { 1 } else { 0 }]]
     }
 }
 

@@ -36,6 +36,14 @@ pub trait Controller<L: Lane = f64, S = [L; N_STATES], I = L, W = L> {
     fn see_road(&mut self, t_s: f64, road: &dyn Fn(f64) -> f64) {
         let _ = (t_s, road);
     }
+    /// [`Self::see_road`] with the left and right tracks' heights by time at the front axle
+    /// (the one track twice for a plant with one), which the run loop calls; by default the
+    /// left track goes to [`Self::see_road`]. A car's law that previews both tracks overrides
+    /// it.
+    #[inline(always)]
+    fn see_tracks(&mut self, t_s: f64, road: &dyn Fn(f64) -> [f64; 2]) {
+        self.see_road(t_s, &|t| road(t)[0]);
+    }
     /// Back to the initial internal state (integrators and memories at 0).
     fn reset(&mut self);
     /// Lane `lane`'s run diverged and its state is parked at rest: put its integrators at 0

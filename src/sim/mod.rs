@@ -297,7 +297,7 @@ where
         }
         // `step % per_sample == 0` without an integer division each step
         if until_sample == 0 {
-            controller.see_road(t_s, &|t| road.heights(t).preview_m());
+            controller.see_tracks(t_s, &|t| road.heights(t).tracks_m());
             command = sample::<L, P, C>(plant, controller, &mut x, road_m);
             if step == 0 {
                 plant.start(&mut x, command.valve_v);

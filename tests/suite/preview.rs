@@ -233,23 +233,17 @@ fn the_half_cars_rear_preview_from_the_front_measures_its_predicted_stationary_r
 }
 
 #[test]
-fn the_rear_preview_is_the_half_cars_and_runs_through_its_centralized_lqr() {
-    for (text, needle) in [
-        (
-            "[preview]\nrear_from_front = true\n",
-            "vehicle.model = \"half\"",
-        ),
-        (
-            "[vehicle]\nmodel = \"full\"\n[preview]\nrear_from_front = true\n",
-            "no preview yet",
-        ),
-    ] {
-        let e = config::from_str(text).unwrap_err().to_string();
-        assert!(
-            e.contains("preview.rear_from_front") && e.contains(needle),
-            "{e}"
-        );
-    }
+fn the_rear_preview_is_the_cars_and_runs_through_its_centralized_lqr() {
+    let e = config::from_str("[preview]\nrear_from_front = true\n")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("preview.rear_from_front") && e.contains("vehicle.model = \"half\""),
+        "{e}"
+    );
+    let full = config::from_str("[vehicle]\nmodel = \"full\"\n[preview]\nrear_from_front = true\n")
+        .unwrap();
+    assert!(full.car_support_problem("simulate").is_none());
     let per_corner = config::from_str(
         "[vehicle]\nmodel = \"half\"\n[controller]\nlqr = \"per-corner\"\n[preview]\nrear_from_front = true\n",
     )
@@ -301,4 +295,36 @@ fn the_half_cars_lqr_without_a_sample_of_preview_keeps_its_bits() {
             fstsmc
         );
     }
+}
+
+/// The full car's rear wheels preview their own track's road from their front wheels (the left
+/// and right tracks of the default random road): 20 s on ideal actuators at 1 ms, against the
+/// causal centralized lqr at the same weights, both rear tyres' RMS loads fall (on the half car
+/// by 41 %, docs/preview.md) and the run changes; the front wheels' windows are empty without
+/// a camera.
+#[test]
+fn the_full_cars_rear_wheels_preview_their_tracks_from_the_front() {
+    let full_car_metrics = |text: &str| -> Metrics {
+        let config = config::from_str(text).unwrap();
+        let tracks = config.wheel_tracks::<4>(RoadKind::Random).unwrap();
+        let scenario = config.car_scenario(RoadKind::Random, tracks, ControllerKind::Lqr);
+        let mut controller = config.car_controller(&scenario, ControllerKind::Lqr, &config.gains);
+        scenario.run(&mut controller, &mut Nothing).unwrap()
+    };
+    let base = "[vehicle]\nmodel = \"full\"\n[actuator]\nkind = \"ideal\"\n[controller]\nkind = \"lqr\"\n\
+                [sim]\ndt = 1e-3\nts = 1e-3\nduration = 20\n";
+    let causal = full_car_metrics(base).car.unwrap();
+    let preview = full_car_metrics(&format!("{base}[preview]\nrear_from_front = true\n"))
+        .car
+        .unwrap();
+    eprintln!("causal {causal:?}\npreview {preview:?}");
+    for rear in [2, 3] {
+        assert!(
+            preview.rms_tire_load_ratio[rear] < 0.9 * causal.rms_tire_load_ratio[rear],
+            "corner {rear}: {} against {}",
+            preview.rms_tire_load_ratio[rear],
+            causal.rms_tire_load_ratio[rear]
+        );
+    }
+    assert_ne!(preview, causal);
 }

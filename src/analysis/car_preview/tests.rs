@@ -80,9 +80,9 @@ fn the_structured_law_is_the_augmented_riccati_solution() {
         assert!(dk < 1e-9, "front {front}: K differs by {dk}");
         // chain entry i: the rear's gain i, plus the front's i - D
         for i in 0..steps.rear {
-            let mut k = design.rear_gains[i].clone();
+            let mut k = design.wheel_gains[1][i].clone();
             if i >= h.delay_steps && i - h.delay_steps < front {
-                k += &design.front_gains[i - h.delay_steps];
+                k += &design.wheel_gains[0][i - h.delay_steps];
             }
             let dki = (k_aug.column(n + i) - &k).norm() / scale;
             assert!(dki < 1e-9, "front {front}, chain {i}: {dki}");
