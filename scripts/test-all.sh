@@ -27,28 +27,21 @@ export PYO3_PYTHON="$venv/bin/python"
 pip install --quiet --upgrade pip
 pip install --quiet "maturin>=1.9,<2" "pytest>=7" "numpy>=1.21" "dask[distributed]>=2024.1" "fmpy>=0.3.20"
 
-echo "== cargo build of every test target, the CLI and the FMUs' library (the test profile)"
-# One optimized build serves every step below: the test profile (opt-level 2, debug assertions
-# on) of the workspace's libraries, binaries, tests and examples, in one cargo call so that the
-# features are unified once. `cargo build` (not `cargo test --no-run`) so that the cdylibs are
-# linked too: target/debug/libsusp_fmi.so lands next to target/debug/susp, where `susp fmu`
-# takes it from. A separate release build would compile the core a third time (measured in CI:
-# about 8 minutes of 2 cores).
-cargo build --locked --workspace --profile test --lib --bins --tests --examples
 echo "== cargo test --workspace (the core crate and the binding's adapter)"
+# One build for both crates: the workspace's features are unified, so the core is compiled once.
 cargo test --locked --workspace
+echo "== the release CLI the Python tests compare with, and libsusp_fmi.so, the FMUs' library"
+# the default members (not --bin susp): the core, its binary and susp-fmi's cdylib
+cargo build --locked --release
 
-echo "== pip install ./susp-py (maturin builds the wheel, in the pytest profile)"
-# maturin is already in the venv: no isolated build environment to download again. The wheel
-# is built in the `pytest` profile of Cargo.toml (the test profile's optimization without its
-# harness: `cargo rustc --profile test`, which maturin runs, would build a test binary), which
-# compiles faster than the release profile a user's `pip install ./susp-py` builds (opt-level 2
-# in many codegen units against 3 in 4); the code is the same.
-MATURIN_PEP517_ARGS="--profile pytest" pip install --no-build-isolation --force-reinstall --no-deps ./susp-py
+echo "== pip install ./susp-py (maturin builds the wheel)"
+# maturin is already in the venv: no isolated build environment to download again, and the
+# build is in-tree, so it reuses the release dependencies of target/ the CLI was built with.
+pip install --no-build-isolation --force-reinstall --no-deps ./susp-py
 
 echo "== pytest"
 status=0
-SUSP_BIN="$root/target/debug/susp" python -m pytest susp-py/tests -q || status=$?
+SUSP_BIN="$root/target/release/susp" python -m pytest susp-py/tests -q || status=$?
 if [ "$status" -eq 5 ]; then
     echo "pytest collected no test: failing" >&2
     exit 1
@@ -66,7 +59,7 @@ if [ ! -x "$chromium" ]; then
     DEBIAN_FRONTEND=noninteractive "${as_root[@]}" apt-get install -y -q chromium
 fi
 pip install --quiet "playwright>=1.40"
-SUSP_BIN="$root/target/debug/susp" CHROMIUM="$chromium" python -m pytest tests/browser -q || status=$?
+SUSP_BIN="$root/target/release/susp" CHROMIUM="$chromium" python -m pytest tests/browser -q || status=$?
 if [ "$status" -eq 5 ]; then
     echo "pytest collected no browser test: failing" >&2
     exit 1

@@ -138,6 +138,7 @@ fn may_be_unset(path: &str, road: RoadKind) -> bool {
             | "vehicle.rear"
             | "tune.corners"
             | "gains.rear"
+            | "preview.rear_from_front"
     ) || (["road.bump", "road.two_bumps", "road.random"].contains(&path) && path != own)
 }
 
