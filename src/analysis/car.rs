@@ -426,14 +426,7 @@ pub fn car_lqr_design_on(
     active: &[bool],
 ) -> Result<CarLqrDesign, AnalysisError> {
     weights.validate()?;
-    let columns: Vec<usize> = (0..car.corners).filter(|&c| active[c]).collect();
-    if columns.is_empty() {
-        return Err(AnalysisError::InvalidParameter {
-            name: "active corners",
-            value: 0.0,
-            rule: "at least one corner with an actuator",
-        });
-    }
+    let columns = active_columns(active)?;
     let full = car.care(weights);
     let care = Care {
         b: full.b.select_columns(&columns),
@@ -447,6 +440,22 @@ pub fn car_lqr_design_on(
         gain.set_row(c, &riccati.k.row(i));
     }
     Ok(CarLqrDesign { gain, riccati })
+}
+
+/// The indices of the corners with an actuator, the force inputs a design keeps.
+///
+/// # Errors
+/// No active corner is an invalid parameter.
+pub(crate) fn active_columns(active: &[bool]) -> Result<Vec<usize>, AnalysisError> {
+    let columns: Vec<usize> = (0..active.len()).filter(|&c| active[c]).collect();
+    if columns.is_empty() {
+        return Err(AnalysisError::InvalidParameter {
+            name: "active corners",
+            value: 0.0,
+            rule: "at least one corner with an actuator",
+        });
+    }
+    Ok(columns)
 }
 
 /// The Pade order of the wheelbase delay by default: the limit of the default half car moves

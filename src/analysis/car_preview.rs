@@ -59,7 +59,7 @@
 //! the axles through the Pade states of the delay (tested).
 
 use super::AnalysisError;
-use super::car::{CarLqrWeights, HALF_CAR_RHO_RANGE, HalfCarRms, LinearCar};
+use super::car::{CarLqrWeights, HALF_CAR_RHO_RANGE, HalfCarRms, LinearCar, active_columns};
 use super::limit::{RmsBounds, least_under_bounds_in, road_velocity_intensity_m2_s};
 use crate::model::car::Car;
 use crate::road::RandomRoadParams;
@@ -153,14 +153,7 @@ pub fn car_preview_design(
     steps: PreviewSteps,
 ) -> Result<CarPreviewDesign, AnalysisError> {
     weights.validate()?;
-    let columns: Vec<usize> = (0..car.corners).filter(|&c| active[c]).collect();
-    if columns.is_empty() {
-        return Err(AnalysisError::InvalidParameter {
-            name: "active corners",
-            value: 0.0,
-            rule: "at least one corner with an actuator",
-        });
-    }
+    let columns = active_columns(active)?;
     let care = car.care(weights);
     let gu = sampled.gamma_force.select_columns(&columns);
     let r = care.r.select_rows(&columns).select_columns(&columns);
