@@ -20,8 +20,13 @@ fn main() {
     if let Some(branch) = git(&["symbolic-ref", "-q", "HEAD"]) {
         watched.push(branch);
     }
+    // only the files that exist: cargo counts a missing one as changed at every build (a
+    // repository without packed-refs rebuilt the crate each time); a ref that is packed later
+    // leaves its loose file, which is watched, so the move is still seen
     for name in watched {
-        if let Some(path) = git(&["rev-parse", "--git-path", &name]) {
+        if let Some(path) = git(&["rev-parse", "--git-path", &name])
+            && std::path::Path::new(&path).exists()
+        {
             println!("cargo:rerun-if-changed={path}");
         }
     }
