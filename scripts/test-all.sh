@@ -27,12 +27,21 @@ export PYO3_PYTHON="$venv/bin/python"
 pip install --quiet --upgrade pip
 pip install --quiet "maturin>=1.9,<2" "pytest>=7" "numpy>=1.21" "dask[distributed]>=2024.1" "fmpy>=0.3.20"
 
-echo "== cargo test --workspace (the core crate and the binding's adapter)"
-# One build for both crates: the workspace's features are unified, so the core is compiled once.
-cargo test --locked --workspace
+echo "== cargo test --release --workspace (the core crate, the binding's adapter, the FMUs' library)"
+# In the release profile: the core the tests link is then the one the CLI and the wheel use
+# (Cargo.toml unifies the three builds' features), compiled once instead of three times. The
+# price: the tests run without debug assertions (the test profile keeps them for `cargo test`).
+cargo test --locked --release --workspace
 echo "== the release CLI the Python tests compare with, and libsusp_fmi.so, the FMUs' library"
-# the default members (not --bin susp): the core, its binary and susp-fmi's cdylib
-cargo build --locked --release
+# the default members (not --bin susp): the core, its binary and susp-fmi's cdylib; after the
+# tests' build this should only link. A recompiled crate means the features diverged again.
+build_log=$(mktemp)
+cargo build --locked --release 2>&1 | tee "$build_log"
+if grep -q '^ *Compiling ' "$build_log"; then
+    echo "warning: the release build recompiled what the tests' build had compiled (features differ" \
+        "between them; see the feature unification in Cargo.toml): $(grep '^ *Compiling ' "$build_log" | awk '{print $2}' | tr '\n' ' ')" >&2
+fi
+rm -f "$build_log"
 
 echo "== pip install ./susp-py (maturin builds the wheel)"
 # maturin is already in the venv: no isolated build environment to download again, and the

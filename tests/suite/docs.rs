@@ -88,9 +88,10 @@ fn readme_set_up_commands_are_the_ones_ci_runs() {
             "CI runs the README's `{command}`"
         );
     }
-    // The test command runs both suites: the Rust crates and pytest.
+    // The test command runs both suites: the Rust crates (in the release profile, whose
+    // build the CLI and the wheel reuse) and pytest.
     assert!(
-        script.contains("cargo test --locked --workspace"),
+        script.contains("cargo test --locked --release --workspace"),
         "test-all.sh runs cargo test"
     );
     assert!(
