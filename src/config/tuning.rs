@@ -131,6 +131,7 @@ impl Config {
         }
         let r = &self.tune.design.robust;
         let damper = self.actuator_kind == crate::model::ActuatorKind::SemiActive;
-        Ok(CarRoads::new(roads, r.seed, r.draws, r.spread, damper)?)
+        Ok(CarRoads::new(roads, r.seed, r.draws, r.spread, damper)?
+            .with_lqr(self.car.lqr_centralized, self.preview))
     }
 }

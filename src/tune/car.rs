@@ -1,12 +1,16 @@
 //! The half and full car as a design problem ([`super::design::DesignProblem::for_car`]): every
 //! candidate runs on the car's own scenarios, every corner through its own controller and force
 //! loop ([`crate::control::decentralized::for_car`]), with one set of gains shared by every
-//! corner or one per axle ([`CornerGains`]), on the nominal car and the robust draws of
+//! corner or one per axle ([`CornerGains`]); lqr is the whole car's centralized design
+//! ([`crate::control::car_lqr::CarLqr`], with its `[preview]`) unless `[controller] lqr =
+//! "per-corner"` ([`crate::control::decentralized::car_controller`]), on the nominal car and the robust draws of
 //! [`crate::robust::car_draws`] (the body's mass, inertias and centre of mass, and each corner's
 //! parameters, drawn independently per corner; the same draws for every candidate).
 //!
 //! The runs are scalar: the SIMD lanes run the quarter car only.
 
+use crate::control::car_lqr::CarPreviewSpec;
+use crate::control::preview::PreviewSettings;
 use crate::control::{ControllerDesign, ControllerKind, decentralized};
 use crate::metrics::Metrics;
 use crate::model::car::{CarDynamics, CarModel, CornerPlace};
@@ -69,6 +73,11 @@ pub struct CarRoads<const C: usize> {
     pub roads: Vec<CarRoadScenarios<C>>,
     /// The nominal car's draw first, then the robust draws.
     pub plants: Vec<CarDraw<C>>,
+    /// Whether lqr is the whole car's centralized design (`[controller] lqr`, default true)
+    /// or one per corner.
+    pub lqr_centralized: bool,
+    /// What the centralized lqr previews of the road (`[preview]`; none by default).
+    pub preview: PreviewSettings,
 }
 
 impl<const C: usize> CarRoads<C> {
@@ -83,7 +92,22 @@ impl<const C: usize> CarRoads<C> {
     ) -> Result<Self, SpreadError> {
         let mut plants = vec![CarDraw::nominal()];
         plants.extend(robust::car_draws::<C>(seed, draws, spread, damper)?);
-        Ok(Self { roads, plants })
+        Ok(Self {
+            roads,
+            plants,
+            lqr_centralized: true,
+            preview: PreviewSettings::default(),
+        })
+    }
+
+    /// The same roads with lqr centralized or per corner, previewing as `preview` says (the
+    /// centralized design alone reads it).
+    pub fn with_lqr(self, centralized: bool, preview: PreviewSettings) -> Self {
+        Self {
+            lqr_centralized: centralized,
+            preview,
+            ..self
+        }
     }
 }
 
@@ -97,6 +121,11 @@ pub trait CarCase: Send + Sync + std::fmt::Debug {
     fn duration_s(&self, r: usize) -> f64;
     /// The plants per road (the nominal one and the draws).
     fn plants(&self) -> usize;
+    /// Whether lqr is one centralized design on the whole car (then one pair of weights).
+    fn lqr_centralized(&self) -> bool;
+    /// Whether a force loop runs between the controllers and the actuators (not on the
+    /// ideal actuator).
+    fn through_force_loop(&self) -> bool;
     /// Runs mode `kind` on road `r` and plant `d`, the front corners with `axles[0]`, the rear
     /// ones with `axles[1]` (their gains and force loops), the rest of `design` shared.
     fn run(
@@ -135,6 +164,16 @@ where
         self.plants.len()
     }
 
+    fn lqr_centralized(&self) -> bool {
+        self.lqr_centralized
+    }
+
+    fn through_force_loop(&self) -> bool {
+        self.roads
+            .first()
+            .is_none_or(|r| r.active.actuation != crate::model::Actuation::Ideal)
+    }
+
     fn run(
         &self,
         r: usize,
@@ -156,14 +195,20 @@ where
         let places = CornerPlace::of::<C>();
         let axle = |c: usize| &axles[usize::from(!places[c].front)];
         // the controllers are designed for the nominal car and read the corners of the car
-        // that runs (its lever arms: a corner's sensors measure its own strut)
-        let mut controller = decentralized::for_car(
+        // that runs (its lever arms: a corner's sensors measure its own strut); the
+        // centralized lqr takes the front axle's weights (the only ones it is tuned with)
+        let mut controller = decentralized::car_controller(
             &nominal.car,
             perturbed.dynamics(),
             kind,
             std::array::from_fn(|c| &axle(c).gains),
             std::array::from_fn(|c| &axle(c).force_loop),
             design,
+            self.lqr_centralized,
+            Some(&CarPreviewSpec {
+                settings: self.preview,
+                delay_s: nominal.road.delay_s,
+            }),
         );
         perturbed.run(&mut controller, &mut Nothing)
     }

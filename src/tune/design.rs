@@ -164,9 +164,10 @@ pub enum DesignError {
         "tune.corners = \"axle\": through the `{0}` force loop the decision vector holds its loop gains, which a gains file keeps for every corner alike ([force_loop]); tune per axle through force_loop.kind = \"pid\", or share the gains (tune.corners = \"shared\")"
     )]
     AxleLoopGains(crate::control::force_loop::ForceLoopKind),
-    /// The centralized LQR of a half or full car, whose weights `tune` does not search yet.
+    /// The centralized LQR of a half or full car tuned per axle: it is one design on the whole
+    /// car, with one pair of weights.
     #[error(
-        "`controller.kind` = \"lqr\" with vehicle.model = \"{0}\": tune searches the quarter car's lqr (its weights and its force loop's gains); the {0} car's lqr is one centralized design, not tuned here (tune fstsmc or a semi-active law on the car, or lqr on the quarter car)"
+        "tune.corners = \"axle\" with `controller.kind` = \"lqr\" on the {0} car: its lqr is one centralized design on the whole car's state, with one pair of weights (lqr_rho_tyre, lqr_rho_defl); share them (tune.corners = \"shared\"), or tune one lqr per corner ([controller] lqr = \"per-corner\")"
     )]
     CarLqr(crate::model::car::CarModel),
     /// The mode has no gain to search (the two-state semi-active laws) or is not one `tune`
@@ -283,10 +284,15 @@ impl DesignProblem {
         car: Arc<dyn CarCase>,
         base_gains: &Gains,
     ) -> Result<Self, DesignError> {
-        if controller == ControllerKind::Lqr {
+        // one design on the whole car: one pair of weights, whatever the axle
+        if controller == ControllerKind::Lqr
+            && car.lqr_centralized()
+            && t.corners == CornerGains::Axle
+        {
             return Err(DesignError::CarLqr(car.model()));
         }
-        let decision = Self::decision_for(controller, &controller_design, true)?;
+        let decision =
+            Self::decision_for(controller, &controller_design, car.through_force_loop())?;
         if t.design.objective.is_empty() && t.design.pareto.is_empty() {
             return Err(DesignError::NoCarObjective(car.model()));
         }

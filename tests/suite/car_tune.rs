@@ -486,3 +486,129 @@ fn the_full_cars_sweep_is_the_same_on_1_and_2_threads_and_at_spread_0_the_plain_
         }
     }
 }
+
+/// A tune of the half car's centralized lqr (`controller.kind = "lqr"`, the default `[controller]
+/// lqr = "centralized"`), with `extra` in the configuration: the tuned cost, the base weights'
+/// cost, and the tuned metrics against the plain run of the car's centralized lqr with the
+/// tuned weights (the design of the whole car, with the configuration's `[preview]`).
+fn tune_half_car_lqr(extra: &str) -> (susp::tune::run::Tuned, Config) {
+    let config = config::from_str(&short_half_car(&format!(
+        "[controller]\nkind = \"lqr\"\n{extra}"
+    )))
+    .unwrap();
+    let tuning = config.tuning(&config.gains, None).unwrap();
+    let names = tuning.problem().names();
+    let tuned = tuning.run(&AtomicBool::new(false), &mut |_| {}).unwrap();
+    // the plain run with the tuned weights is the tune's, to the bit
+    let tracks = config.wheel_tracks::<2>(RoadKind::Bump).unwrap();
+    let scenario = config.car_scenario(RoadKind::Bump, tracks, ControllerKind::Lqr);
+    let mut controller = config.car_controller(&scenario, ControllerKind::Lqr, &tuned.best);
+    let direct = scenario
+        .run(&mut controller, &mut susp::sim::Nothing)
+        .unwrap();
+    assert_eq!(direct, tuned.tuned_metrics, "{extra}");
+    assert!(
+        names.len() >= 2 && names[..2] == ["lqr_rho_tyre", "lqr_rho_defl"],
+        "{names:?}"
+    );
+    (tuned, config)
+}
+
+#[test]
+fn the_half_cars_centralized_lqr_tunes_its_two_weights_with_and_without_rear_preview() {
+    // on the ideal actuator the vector is the two weights; through the PID loop its gains too
+    let (ideal, _) = tune_half_car_lqr("[actuator]\nkind = \"ideal\"\n");
+    let (hydraulic, config) = tune_half_car_lqr("");
+    assert!(
+        config
+            .tuning(&config.gains, None)
+            .unwrap()
+            .problem()
+            .names()
+            .len()
+            == 5
+    );
+    for tuned in [&ideal, &hydraulic] {
+        assert!(
+            tuned.tuned.cost < tuned.paper.cost && tuned.tuned.cost < tuned.passive.cost,
+            "tuned {} default {} passive {}",
+            tuned.tuned.cost,
+            tuned.paper.cost,
+            tuned.passive.cost
+        );
+        assert_eq!(tuned.tuned.cost, tuned.search.best_cost);
+    }
+    assert_ne!(ideal.best.lqr_rho_tyre, config.gains.lqr_rho_tyre);
+    // the rear wheels previewing the front's road: every candidate's preview gains follow its
+    // weights (the plain run with the tuned weights and [preview] is the tune's), and the
+    // default weights with preview cost less than without on the bump the rear meets later
+    let (preview, _) =
+        tune_half_car_lqr("[actuator]\nkind = \"ideal\"\n[preview]\nrear_from_front = true\n");
+    assert!(preview.tuned.cost < preview.paper.cost);
+    assert!(
+        preview.paper.cost < ideal.paper.cost,
+        "default weights with rear preview {} without {}",
+        preview.paper.cost,
+        ideal.paper.cost
+    );
+    // one design on the whole car has one pair of weights: per axle is refused, naming the key
+    let axle = config::from_str(&short_half_car(
+        "corners = \"axle\"\n[controller]\nkind = \"lqr\"\n",
+    ))
+    .unwrap();
+    let err = axle.tuning(&axle.gains, None).unwrap_err().to_string();
+    assert!(
+        err.contains("tune.corners") && err.contains("per-corner"),
+        "{err}"
+    );
+    // one lqr per corner is tuned per axle
+    let per_corner = config::from_str(&short_half_car(
+        "corners = \"axle\"\n[controller]\nkind = \"lqr\"\nlqr = \"per-corner\"\n[actuator]\nkind = \"ideal\"\n",
+    ))
+    .unwrap();
+    let tuning = per_corner.tuning(&per_corner.gains, None).unwrap();
+    assert_eq!(tuning.problem().names().len(), 4);
+}
+
+#[test]
+fn a_tuned_centralized_lqr_of_the_half_car_reruns_through_simulate_to_the_tuned_cost() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(
+        dir.path().join("lqr.toml"),
+        short_half_car("[actuator]\nkind = \"ideal\"\n[preview]\nrear_from_front = true\n"),
+    )
+    .unwrap();
+    let tune = json(&run_ok(
+        dir.path(),
+        &[
+            "tune",
+            "--config",
+            "lqr.toml",
+            "--controller",
+            "lqr",
+            "--out",
+            "t",
+            "--json",
+        ],
+    ));
+    let sim = json(&run_ok(
+        dir.path(),
+        &[
+            "simulate",
+            "--config",
+            "lqr.toml",
+            "--controller",
+            "lqr",
+            "--gains",
+            "t/gains.toml",
+            "--out",
+            "s",
+            "--json",
+        ],
+    ));
+    let m = |kind: &str, key: &str| sim["metrics"][kind][key].as_f64().unwrap();
+    let cost = 0.0
+        + m("lqr", "rms_tire_load_ratio") / m("passive", "rms_tire_load_ratio")
+        + m("lqr", "vibration_total_m_s2") / m("passive", "vibration_total_m_s2");
+    assert_eq!(cost, tune["best_cost"].as_f64().unwrap());
+}
