@@ -17,7 +17,7 @@ use super::output::{emit, note};
 use super::{CommonArgs, InputError, Overrides, RunFailed, prepare_out_dir};
 use crate::comparison::{self, Cell, Comparison, Entrant};
 use crate::control::force_loop::ForceLoopKind;
-use crate::control::{ControllerDesign, ControllerKind, Gains};
+use crate::control::{ControllerDesign, ControllerKind};
 use crate::files::atomic;
 use crate::io::figure::bars::{BarPanel, PercentBars};
 use crate::io::figure::robustness::{Robustness, Spread};
@@ -89,7 +89,7 @@ pub fn run(args: &CompareArgs) -> anyhow::Result<()> {
         actuator: args.actuator.clone(),
         ..Overrides::default()
     };
-    let (config, file_gains, tuned_loop, file_rear) =
+    let (config, file) =
         super::load_config_with_axles(&args.common, overrides, args.gains.as_deref())?;
     let kinds = controllers_on(&args.controllers, config.actuator_kind)?;
     let loops = force_loops_of(&args.force_loops);
@@ -111,8 +111,8 @@ pub fn run(args: &CompareArgs) -> anyhow::Result<()> {
     } else {
         draws
     };
-    if let (Some(tuned), Some(path)) = (&tuned_loop, &args.gains)
-        && kinds.contains(&ControllerKind::Fstsmc)
+    if let (Some(tuned), Some(path)) = (&file.tuned_loop, &args.gains)
+        && kinds.contains(&file.file_mode())
         && !loops.is_empty()
         && !loops.contains(&tuned.kind)
     {
@@ -124,17 +124,15 @@ pub fn run(args: &CompareArgs) -> anyhow::Result<()> {
         ))
         .into());
     }
-    let gains_of = |kind: ControllerKind| Gains::of_mode(kind, &file_gains, &config.gains);
-    // fstsmc runs with the file's loop gains through the loop they were tuned through
+    let gains_of = |kind: ControllerKind| file.of_mode(kind, &config);
+    // the file's mode (fstsmc, or its `controller`) runs with the file's loop gains through
+    // the loop they were tuned through
     let design = config.controller_design();
     let design_of = |e: Entrant| {
         let d = e.design(&design);
-        match &tuned_loop {
-            Some(tuned) => ControllerDesign {
-                force_loop: tuned.for_mode(e.kind, &d.force_loop),
-                ..d
-            },
-            None => d,
+        ControllerDesign {
+            force_loop: file.loop_of_mode(e.kind, &d.force_loop),
+            ..d
         }
     };
     if config.car.model != crate::model::car::CarModel::Quarter {
@@ -153,11 +151,7 @@ pub fn run(args: &CompareArgs) -> anyhow::Result<()> {
         // configuration's ([gains], [gains.rear]) for the others
         let axles_of = |kind: ControllerKind| crate::config::car::AxleGains {
             front: gains_of(kind),
-            rear: Gains::of_mode(
-                kind,
-                &file_rear.unwrap_or(file_gains),
-                &config.car.rear_gains.unwrap_or(config.gains),
-            ),
+            rear: file.rear_of_mode(kind, &config),
         };
         let isa = args.lanes.isa()?;
         return pool.install(|| {
@@ -302,10 +296,12 @@ pub fn run(args: &CompareArgs) -> anyhow::Result<()> {
     let gains_note = args.gains.as_ref().map(|p| {
         format!(
             "{} the gains of `{}`; the other controllers the config's.",
-            if config.actuator_kind == crate::model::ActuatorKind::SemiActive {
-                "the semi-active controllers use"
-            } else {
-                "fstsmc uses"
+            match file.tuned_for {
+                Some(mode) => format!("{mode} uses"),
+                None if config.actuator_kind == crate::model::ActuatorKind::SemiActive => {
+                    "the semi-active controllers use".to_string()
+                }
+                None => "fstsmc uses".to_string(),
             },
             p.display()
         )
@@ -369,7 +365,7 @@ pub fn run(args: &CompareArgs) -> anyhow::Result<()> {
     }
 
     let mut provenance =
-        super::provenance(&config, &file_gains, args.gains.as_deref(), started_at)?;
+        super::provenance(&config, &file.gains, args.gains.as_deref(), started_at)?;
     if comparison.roads.contains(&RoadKind::Random) {
         provenance
             .seeds

@@ -15,15 +15,15 @@ use rayon::prelude::*;
 
 use super::output::{emit, note};
 use super::{
-    CommonArgs, InputError, Overrides, RunFailed, load_config_with_tuned_loop, prepare_out_dir,
+    CommonArgs, InputError, Overrides, RunFailed, RunGains, load_config_with_axles, prepare_out_dir,
 };
 use crate::analysis::preview::PreviewProblem;
 use crate::analysis::{
     AnalysisError, FixedDamper, FixedDamperFront, H2Problem, HydraulicBounds, HydraulicH2Problem,
     RmsBounds, StationaryRms, distance_to_limit, measured_rms,
 };
-use crate::config::{self, Config, TunedLoop};
-use crate::control::{AnyController, ControllerKind, Gains};
+use crate::config::{self, Config};
+use crate::control::{AnyController, ControllerKind};
 use crate::files::atomic;
 use crate::io::figure::front::Mark;
 use crate::io::figure::limit::LimitFront;
@@ -120,7 +120,7 @@ pub struct LimitArgs {
 pub fn run(args: &LimitArgs) -> anyhow::Result<()> {
     let started = Instant::now();
     let started_at = std::time::SystemTime::now();
-    let (config, fstsmc_gains, tuned_loop) = load(args)?;
+    let (config, file) = load(args)?;
     if config.car.model != crate::model::car::CarModel::Quarter {
         return super::limit_car::run(args, &config);
     }
@@ -134,14 +134,7 @@ pub fn run(args: &LimitArgs) -> anyhow::Result<()> {
     let inputs = inputs(&config, &problem, args)?;
     let out = &args.common.out;
     let _out_lock = prepare_out_dir(out)?;
-    let study = compute(
-        &config,
-        &problem,
-        args,
-        inputs,
-        &fstsmc_gains,
-        tuned_loop.as_ref(),
-    )?;
+    let study = compute(&config, &problem, args, inputs, &file)?;
 
     let mut written = Vec::new();
     let csv_path = out.join("limit.csv");
@@ -174,7 +167,7 @@ pub fn run(args: &LimitArgs) -> anyhow::Result<()> {
         }
     }
     let mut provenance =
-        super::provenance(&config, &fstsmc_gains, args.gains.as_deref(), started_at)?;
+        super::provenance(&config, &file.gains, args.gains.as_deref(), started_at)?;
     // the controllers' points are simulated on the random road, one run at a time
     provenance
         .seeds
@@ -379,14 +372,13 @@ fn semi_active_json(
     })
 }
 
-/// The configuration, fstsmc's gains (`--gains`, else the config's) and the gains file's loop.
-fn load(args: &LimitArgs) -> anyhow::Result<(Config, Gains, Option<TunedLoop>)> {
+/// The configuration and what its modes take from the gains file (`--gains`).
+fn load(args: &LimitArgs) -> anyhow::Result<(Config, RunGains)> {
     let overrides = Overrides {
         actuator: args.actuator.clone(),
         ..Overrides::default()
     };
-    let loaded = load_config_with_tuned_loop(&args.common, overrides, args.gains.as_deref())?;
-    Ok(loaded)
+    load_config_with_axles(&args.common, overrides, args.gains.as_deref())
 }
 
 /// The checked bounds of a run: passive's RMS values, the tyre and deflection bounds, the
@@ -523,8 +515,7 @@ fn compute(
     problem: &H2Problem,
     args: &LimitArgs,
     inputs: Inputs,
-    fstsmc_gains: &Gains,
-    tuned_loop: Option<&TunedLoop>,
+    file: &RunGains,
 ) -> anyhow::Result<LimitStudy> {
     let Inputs {
         passive,
@@ -574,14 +565,7 @@ fn compute(
             u_max_v,
         )?),
     };
-    let measured = measure(
-        config,
-        problem,
-        hydraulic.as_ref(),
-        &args.controllers,
-        fstsmc_gains,
-        tuned_loop,
-    )?;
+    let measured = measure(config, problem, hydraulic.as_ref(), &args.controllers, file)?;
     Ok(LimitStudy {
         road: config.random,
         passive,
@@ -652,8 +636,7 @@ fn measure(
     problem: &H2Problem,
     hydraulic: Option<&HydraulicStudy>,
     names: &[String],
-    fstsmc_gains: &Gains,
-    tuned_loop: Option<&TunedLoop>,
+    file: &RunGains,
 ) -> anyhow::Result<Vec<MeasuredRun>> {
     let mut kinds: Vec<ControllerKind> = Vec::new();
     for k in names.iter().filter_map(|n| ControllerKind::from_name(n)) {
@@ -681,11 +664,9 @@ fn measure(
         .par_iter()
         .map(|&kind| {
             let scenario = config.scenario_on(RoadKind::Random, road.clone(), kind);
-            let gains = Gains::of_mode(kind, fstsmc_gains, &config.gains);
+            let gains = file.of_mode(kind, config);
             let mut design = config.controller_design();
-            if let Some(tuned) = tuned_loop {
-                design.force_loop = tuned.for_mode(kind, &design.force_loop);
-            }
+            design.force_loop = file.loop_of_mode(kind, &design.force_loop);
             let mut controller = AnyController::new(kind, &gains, &design);
             let metrics = crate::scenario::run(&scenario, &mut controller, &mut Nothing)
                 .map_err(|d| RunFailed(format!("{kind} on the random road: {d}")))?;

@@ -30,7 +30,8 @@ use clap::{Args, Parser, Subcommand};
 use output::note;
 
 use crate::config::{self, Config, ConfigError, TunedLoop};
-use crate::control::Gains;
+use crate::control::force_loop::ForceLoopGains;
+use crate::control::{ControllerKind, Gains};
 
 /// Quarter-car active suspension: simulate the paper's FSTSMC and the controllers it is
 /// compared with on its road cases, and tune the gains with a parallel Artificial Bee Colony.
@@ -182,45 +183,85 @@ impl CommonArgs {
 }
 
 /// Loads the configuration and the gains: `--gains` replaces `[gains]`, and the file's
-/// `[force_loop]` (the loop it was tuned through, see [`load_config_with_tuned_loop`]) the
+/// `[force_loop]` (the loop it was tuned through, see [`load_config_with_axles`]) the
 /// configured loop's kind and the keys it gives, for every mode.
 pub fn load_config(
     common: &CommonArgs,
     overrides: Overrides,
     gains_file: Option<&std::path::Path>,
 ) -> anyhow::Result<(Config, Gains)> {
-    let (mut config, gains, tuned, rear) = load_config_with_axles(common, overrides, gains_file)?;
-    if let Some(tuned) = &tuned {
+    let (mut config, run) = load_config_with_axles(common, overrides, gains_file)?;
+    if let Some(tuned) = &run.tuned_loop {
         config.force_loop = tuned.apply_to(&config.force_loop);
     }
     // the rear axle's gains of the gains returned: the file's `[rear]` replaces `[gains.rear]`
-    config.car.rear_gains = rear;
-    Ok((config, gains))
+    config.car.rear_gains = run.rear;
+    Ok((config, run.gains))
 }
 
-/// Loads the configuration, the gains (`--gains` replaces `[gains]`) and the gains file's
-/// `[force_loop]`. A file tuned through a loop runs through it: the configuration takes the
-/// file's loop kind, and one that names another loop (`force_loop.kind` or `--force-loop`) is
-/// bad input naming both ([`Config::check_tuned_loop`]). The file's loop gains are returned,
-/// not applied, for a caller that gives them to fstsmc alone ([`TunedLoop::for_mode`]).
-pub fn load_config_with_tuned_loop(
-    common: &CommonArgs,
-    overrides: Overrides,
-    gains_file: Option<&std::path::Path>,
-) -> anyhow::Result<(Config, Gains, Option<TunedLoop>)> {
-    let (config, gains, tuned, _) = load_config_with_axles(common, overrides, gains_file)?;
-    Ok((config, gains, tuned))
+/// What the modes of a run beside each other (`compare`, `response`, `limit`) take from the
+/// gains file (`--gains`), or from the configuration without one.
+#[derive(Debug, Clone)]
+pub struct RunGains {
+    /// The file's gains; without a file the configuration's `[gains]`.
+    pub gains: Gains,
+    /// The file's `[force_loop]`: the loop gains it was tuned through, not applied.
+    pub tuned_loop: Option<TunedLoop>,
+    /// The rear axle's gains: the file's `[rear]` (a car tuned per axle), or without a file
+    /// the configuration's `[gains.rear]`; `None` when the rear runs with the front's.
+    pub rear: Option<Gains>,
+    /// The mode the file was tuned for (its `controller`; `None` without one, or without a
+    /// file).
+    pub tuned_for: Option<ControllerKind>,
 }
 
-/// [`load_config_with_tuned_loop`] with the rear axle's gains of the gains returned: the gains
-/// file's `[rear]` (a car tuned per axle), or without a file the configuration's
-/// `[gains.rear]`; `None` when the rear runs with the front's. A `[rear]` table on the quarter
-/// car is bad input.
+impl RunGains {
+    /// The gains of mode `kind` beside the others ([`Gains::of_mode`]): the file's for the mode
+    /// it was tuned for, `config`'s `[gains]` for the others.
+    pub fn of_mode(&self, kind: ControllerKind, config: &Config) -> Gains {
+        Gains::of_mode(kind, self.tuned_for, &self.gains, &config.gains)
+    }
+
+    /// The rear axle's gains of mode `kind`: as [`Self::of_mode`], from the file's `[rear]`
+    /// and the configuration's `[gains.rear]` (each the front's when absent).
+    pub fn rear_of_mode(&self, kind: ControllerKind, config: &Config) -> Gains {
+        Gains::of_mode(
+            kind,
+            self.tuned_for,
+            &self.rear.unwrap_or(self.gains),
+            &config.car.rear_gains.unwrap_or(config.gains),
+        )
+    }
+
+    /// The force loop of mode `kind`: `configured` with the file's loop gains for the mode it
+    /// was tuned for ([`TunedLoop::for_mode`]), `configured` itself for the others.
+    pub fn loop_of_mode(
+        &self,
+        kind: ControllerKind,
+        configured: &ForceLoopGains,
+    ) -> ForceLoopGains {
+        self.tuned_loop.as_ref().map_or(*configured, |t| {
+            t.for_mode(kind, self.tuned_for, configured)
+        })
+    }
+
+    /// The mode whose gains the file holds: its `controller`, fstsmc without one.
+    pub fn file_mode(&self) -> ControllerKind {
+        self.tuned_for.unwrap_or(ControllerKind::Fstsmc)
+    }
+}
+
+/// Loads the configuration and what its modes take from the gains file ([`RunGains`]). A
+/// file tuned through a loop runs through it: the configuration takes the file's loop kind,
+/// and one that names another loop (`force_loop.kind` or `--force-loop`) is bad input naming
+/// both ([`Config::check_tuned_loop`]). The file's loop gains are returned, not applied, for a
+/// caller that gives them to the file's mode alone ([`RunGains::loop_of_mode`]). A `[rear]`
+/// table on the quarter car is bad input.
 pub fn load_config_with_axles(
     common: &CommonArgs,
     mut overrides: Overrides,
     gains_file: Option<&std::path::Path>,
-) -> anyhow::Result<(Config, Gains, Option<TunedLoop>, Option<Gains>)> {
+) -> anyhow::Result<(Config, RunGains)> {
     common.apply_to(&mut overrides);
     let config = config::load(common.config.as_deref(), &overrides.edits());
     if let Ok(config) = &config {
@@ -231,9 +272,13 @@ pub fn load_config_with_axles(
     let file_gains = gains_file.map(config::load_gains_file);
     match (config, file_gains) {
         (Ok(config), None) => {
-            let gains = config.gains;
-            let rear = config.car.rear_gains;
-            Ok((config, gains, None, rear))
+            let run = RunGains {
+                gains: config.gains,
+                tuned_loop: None,
+                rear: config.car.rear_gains,
+                tuned_for: None,
+            };
+            Ok((config, run))
         }
         (Ok(mut config), Some(Ok(file))) => {
             if let (Some(tuned), Some(path)) = (&file.force_loop, gains_file) {
@@ -247,7 +292,13 @@ pub fn load_config_with_axles(
                 ))
                 .into());
             }
-            Ok((config, file.gains, file.force_loop, file.rear))
+            let run = RunGains {
+                gains: file.gains,
+                tuned_loop: file.force_loop,
+                rear: file.rear,
+                tuned_for: file.tuned_for,
+            };
+            Ok((config, run))
         }
         (Err(e), None) | (Ok(_), Some(Err(e))) | (Err(e), Some(Ok(_))) => Err(e.into()),
         // Both wrong: one run tells everything to fix.

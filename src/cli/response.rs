@@ -26,7 +26,7 @@ use rayon::prelude::*;
 
 use super::output::emit;
 use super::{
-    CommonArgs, InputError, Overrides, RunFailed, load_config_with_tuned_loop, prepare_out_dir,
+    CommonArgs, InputError, Overrides, RunFailed, load_config_with_axles, prepare_out_dir,
 };
 use crate::analysis::response::{
     DwellObserver, DwellResult, DwellSettings, ResponseOutput, Sine, snap_frequency_hz,
@@ -352,8 +352,7 @@ pub fn run(args: &ResponseArgs) -> anyhow::Result<()> {
         actuator: args.actuator.clone(),
         ..Overrides::default()
     };
-    let (config, file_gains, tuned_loop) =
-        load_config_with_tuned_loop(&args.common, overrides, args.gains.as_deref())?;
+    let (config, file) = load_config_with_axles(&args.common, overrides, args.gains.as_deref())?;
     if config.car.model != crate::model::car::CarModel::Quarter {
         return super::response_car::run(args, &config);
     }
@@ -394,12 +393,11 @@ pub fn run(args: &ResponseArgs) -> anyhow::Result<()> {
         .into_iter()
         .map(|f| snap_frequency_hz(f, dt_s))
         .collect();
-    // fstsmc with the file's gains and loop gains, the others with the configuration's
+    // the file's mode with the file's gains and loop gains, the others with the
+    // configuration's
     let setup_of = |kind: ControllerKind| {
-        let gains = Gains::of_mode(kind, &file_gains, &config.gains);
-        let force_loop = tuned_loop
-            .as_ref()
-            .map_or(config.force_loop, |t| t.for_mode(kind, &config.force_loop));
+        let gains = file.of_mode(kind, &config);
+        let force_loop = file.loop_of_mode(kind, &config.force_loop);
         (gains, force_loop)
     };
     let pool = rayon::ThreadPoolBuilder::new()
@@ -437,7 +435,7 @@ pub fn run(args: &ResponseArgs) -> anyhow::Result<()> {
     }
 
     let mut provenance =
-        super::provenance(&config, &file_gains, args.gains.as_deref(), started_at)?;
+        super::provenance(&config, &file.gains, args.gains.as_deref(), started_at)?;
     // sines: no seed; each dwell one run at a time
     provenance.isa = Some(("scalar", 1));
     provenance.threads = threads;

@@ -159,11 +159,16 @@ impl TunedLoop {
     }
 
     /// The loop of mode `kind` beside other modes, as [`crate::control::Gains::of_mode`] gives
-    /// the gains: `configured` with this table applied for fstsmc (the mode a gains file is
-    /// for) when `configured` is the loop the gains were tuned through, `configured` itself
-    /// otherwise.
-    pub fn for_mode(&self, kind: ControllerKind, configured: &ForceLoopGains) -> ForceLoopGains {
-        if kind == ControllerKind::Fstsmc && configured.kind == self.kind {
+    /// the gains: `configured` with this table applied for the mode the gains file is for
+    /// (`tuned_for`, its `controller`; fstsmc without one) when `configured` is the loop the
+    /// gains were tuned through, `configured` itself otherwise.
+    pub fn for_mode(
+        &self,
+        kind: ControllerKind,
+        tuned_for: Option<ControllerKind>,
+        configured: &ForceLoopGains,
+    ) -> ForceLoopGains {
+        if kind == tuned_for.unwrap_or(ControllerKind::Fstsmc) && configured.kind == self.kind {
             self.apply_to(configured)
         } else {
             *configured

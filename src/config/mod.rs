@@ -1059,6 +1059,11 @@ pub struct GainsFile {
     /// Its `[rear]` table: the rear axle's gains of a half or full car tuned per axle (`tune.corners
     /// = "axle"`), every tuned key given, the others the file's; `None` without one.
     pub rear: Option<Gains>,
+    /// The mode the gains were tuned for (its top-level `controller`, which `susp tune` writes
+    /// for lqr): beside other modes (`compare`, `response`, `limit`) that mode alone runs with
+    /// the file's gains and loop gains. `None` (a file without the key): fstsmc and the
+    /// semi-active laws do ([`Gains::of_mode`]).
+    pub tuned_for: Option<ControllerKind>,
 }
 
 /// Reads a gains file's gains (its `[force_loop]` checked, not returned: see
@@ -1091,6 +1096,10 @@ pub fn gains_file_from_str(text: &str, path: &Path) -> Result<GainsFile, ConfigE
     let mut p = Vec::new();
     let mut s = Section::root(&doc);
     let gains = read_gains(&mut s, &Gains::paper(), true, &mut p);
+    let active: Vec<&str> = ControllerKind::NAMES[1..].to_vec();
+    let tuned_for = s
+        .opt_choice("controller", &active, &mut p)
+        .and_then(|name| ControllerKind::from_name(&name));
     s.known(force_loop::SECTION);
     let force_loop = TunedLoop::from_document(&doc, &mut p);
     s.known("rear");
@@ -1106,6 +1115,7 @@ pub fn gains_file_from_str(text: &str, path: &Path) -> Result<GainsFile, ConfigE
             gains,
             force_loop,
             rear,
+            tuned_for,
         })
     } else {
         Err(ConfigError::Invalid {

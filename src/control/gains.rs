@@ -130,15 +130,21 @@ pub const GAINS: [GainInfo; 18] = [
 
 impl Gains {
     /// The gains mode `kind` runs with beside others: `tuned` (a gains file, as `susp tune`
-    /// writes it) for the modes `tune` tunes, fstsmc and the semi-active laws (each reads only
-    /// its own keys of the file), and `others` (the configuration's `[gains]`) for every other
-    /// mode.
-    pub fn of_mode(kind: super::ControllerKind, tuned: &Gains, others: &Gains) -> Gains {
-        if kind == super::ControllerKind::Fstsmc || kind.is_semi_active() {
-            *tuned
-        } else {
-            *others
-        }
+    /// writes it) for the mode it was tuned for, `tuned_for` (the file's `controller`), and
+    /// without one for the modes whose tunes write no `controller`, fstsmc and the
+    /// semi-active laws (each reads only its own keys of the file); `others` (the
+    /// configuration's `[gains]`) for every other mode.
+    pub fn of_mode(
+        kind: super::ControllerKind,
+        tuned_for: Option<super::ControllerKind>,
+        tuned: &Gains,
+        others: &Gains,
+    ) -> Gains {
+        let for_file = match tuned_for {
+            Some(mode) => kind == mode,
+            None => kind == super::ControllerKind::Fstsmc || kind.is_semi_active(),
+        };
+        if for_file { *tuned } else { *others }
     }
 
     /// The gains the paper reports from its ABC run, and the default non-paper gains.

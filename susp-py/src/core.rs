@@ -281,28 +281,32 @@ pub struct Setup {
     pub config: Config,
     /// The gains (of the run, or of fstsmc in a comparison or sweep).
     pub gains: Gains,
-    /// A gains file's `[force_loop]`: the loop gains it was tuned with, for fstsmc alone
-    /// ([`TunedLoop::for_mode`]), as the CLI gives them.
+    /// A gains file's `[force_loop]`: the loop gains it was tuned with, for the file's mode
+    /// alone ([`TunedLoop::for_mode`]), as the CLI gives them.
     pub tuned_loop: Option<TunedLoop>,
+    /// The mode a gains file was tuned for (its `controller`, which lqr's files have);
+    /// `None`: fstsmc and the semi-active laws ([`Gains::of_mode`]).
+    pub tuned_for: Option<ControllerKind>,
 }
 
 impl Setup {
-    /// The configuration a run of `kind` uses: the file's loop gains for fstsmc alone.
+    /// The configuration a run of `kind` uses: the file's loop gains for the file's mode
+    /// alone.
     pub fn config_for(&self, kind: ControllerKind) -> Config {
         let mut config = self.config.clone();
         if let Some(tuned) = &self.tuned_loop {
-            config.force_loop = tuned.for_mode(kind, &config.force_loop);
+            config.force_loop = tuned.for_mode(kind, self.tuned_for, &config.force_loop);
         }
         config
     }
 
     /// The controller design of each entrant of a comparison or sweep: the file's loop gains
-    /// for fstsmc alone, as `susp compare --gains` gives them.
+    /// for the file's mode alone, as `susp compare --gains` gives them.
     fn design_of(&self, e: Entrant) -> ControllerDesign {
         let d = e.design(&self.config.controller_design());
         match &self.tuned_loop {
             Some(tuned) => ControllerDesign {
-                force_loop: tuned.for_mode(e.kind, &d.force_loop),
+                force_loop: tuned.for_mode(e.kind, self.tuned_for, &d.force_loop),
                 ..d
             },
             None => d,
@@ -334,6 +338,7 @@ pub fn setup(
             config,
             gains: file.gains,
             tuned_loop: file.force_loop,
+            tuned_for: file.tuned_for,
         });
     }
     let gains = resolve_gains(&config, gains)?;
@@ -341,6 +346,7 @@ pub fn setup(
         config,
         gains,
         tuned_loop: None,
+        tuned_for: None,
     })
 }
 
@@ -846,10 +852,10 @@ fn check_actuator(config: &Config, kinds: &[ControllerKind]) -> Result<(), Input
     }
 }
 
-/// The gains of each controller in a comparison ([`Gains::of_mode`]): `fstsmc_gains` for
-/// fstsmc (the CLI's `--gains`), the configuration's for the others.
-fn gains_of(config: &Config, fstsmc_gains: &Gains, kind: ControllerKind) -> Gains {
-    Gains::of_mode(kind, fstsmc_gains, &config.gains)
+/// The gains of each controller in a comparison ([`Gains::of_mode`]): the setup's gains (the
+/// CLI's `--gains`) for the file's mode, the configuration's for the others.
+fn gains_of(setup: &Setup, kind: ControllerKind) -> Gains {
+    Gains::of_mode(kind, setup.tuned_for, &setup.gains, &setup.config.gains)
 }
 
 /// Each road's scenarios (the random road generated once), as `susp compare` builds them.
@@ -882,7 +888,7 @@ pub fn compare(
     let (road_kinds, kinds) = roads_and_controllers(roads, &controllers, true)?;
     check_actuator(config, &kinds)?;
     let scenarios = scenarios(config, &road_kinds)?;
-    let gains_of = |kind| gains_of(config, fstsmc_gains, kind);
+    let gains_of = |kind| gains_of(setup, kind);
     let entrants: Vec<Entrant> = kinds.iter().map(|&k| Entrant::plain(k)).collect();
     let options = susp::robust::RunOptions::default();
     let (cells, threads) = on_pool(threads, || {
@@ -988,7 +994,7 @@ pub fn robust_chunk(
     let draws = draws.split_off(start);
     let config = &setup.config;
     let scenarios = scenarios(config, &road_kinds)?;
-    let gains_of = |kind| gains_of(config, &setup.gains, kind);
+    let gains_of = |kind| gains_of(setup, kind);
     let entrants: Vec<Entrant> = kinds.iter().map(|&k| Entrant::plain(k)).collect();
     // fstsmc with a gains file's loop gains, the others with the configuration's, as
     // `susp compare --gains --uncertainty` runs them
@@ -1276,6 +1282,7 @@ mod tests {
             gains: config.gains,
             config,
             tuned_loop: None,
+            tuned_for: None,
         };
         let chunk = |a, b| robust_chunk(&setup, &roads, &kinds, 7, 0.3, a, b, 1).unwrap();
         let whole = chunk(0, 6);
@@ -1472,7 +1479,7 @@ pub fn compare_car(
     check_actuator(config, &kinds)?;
     let isa = Isa::detect();
     let model = config.car.model;
-    let gains_of = |kind| gains_of(config, fstsmc_gains, kind);
+    let gains_of = |kind| gains_of(setup, kind);
     let (cells, threads) = on_pool(threads, || -> Result<_, Failure> {
         let cells = match model {
             CarModel::Half => car_cells::<2>(config, &road_kinds, &kinds, &gains_of, isa)?,

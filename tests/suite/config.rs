@@ -574,6 +574,20 @@ fn a_gains_file_needs_the_eight_tuned_gains_and_nothing_else() {
     let g = config::load_gains(&path).unwrap();
     assert_eq!((g.smc_k, g.body_kp), (2.0, 1000.0));
 
+    // The mode a file was tuned for: an active mode's name, or none (fstsmc's files).
+    assert_eq!(config::load_gains_file(&path).unwrap().tuned_for, None);
+    let (_dir, path) = gains_file(&format!("{FULL_GAINS}controller = \"lqr\"\n"));
+    let file = config::load_gains_file(&path).unwrap();
+    assert_eq!(file.tuned_for, Some(susp::control::ControllerKind::Lqr));
+    for bad in ["\"passive\"", "\"lqrr\"", "3"] {
+        let (_dir, path) = gains_file(&format!("{FULL_GAINS}controller = {bad}\n"));
+        let err = config::load_gains_file(&path).unwrap_err().to_string();
+        assert!(
+            err.contains("controller") && err.contains("\"lqr\"") && err.contains("\"fstsmc\""),
+            "{err}"
+        );
+    }
+
     // Missing keys: each named.
     let (_dir, path) = gains_file("c = 6.0\ngamma = 0.05\n");
     let err = config::load_gains(&path).unwrap_err();

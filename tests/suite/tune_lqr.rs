@@ -301,6 +301,38 @@ fn tune_writes_lqr_gains_that_simulate_reruns_to_the_bit_with_and_without_previe
         assert_eq!(code, 0, "{name}: {sim}\n{stderr}");
         let sim: serde_json::Value = serde_json::from_str(&sim).unwrap();
         assert_eq!(sim["metrics"]["lqr"], doc["metrics"]["tuned"], "{name}");
+        // the file says it is lqr's: compare --gains runs lqr with its gains and loop gains
+        // (the tune's metrics), fstsmc with the config's (as without the file)
+        assert!(gains.contains("controller = \"lqr\""), "{gains}");
+        // on the road the tune ran (random on the ideal actuator's config, the bump otherwise)
+        let road = if name == "hydraulic" {
+            "bump"
+        } else {
+            "random"
+        };
+        let compare = |args: &[&str], out: &str| {
+            let mut all = vec!["compare", "--config", "lqr.toml", "--roads", road];
+            all.extend_from_slice(args);
+            all.extend_from_slice(&["--controllers", "fstsmc,lqr", "--json", "--out", out]);
+            let (code, stdout, stderr) = susp(&d, &all);
+            assert_eq!(code, 0, "{name}: {stderr}");
+            let doc: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+            let of = |kind: &str| {
+                doc["runs"]
+                    .as_array()
+                    .unwrap()
+                    .iter()
+                    .find(|r| r["controller"] == kind)
+                    .unwrap()["metrics"]
+                    .clone()
+            };
+            (of("lqr"), of("fstsmc"))
+        };
+        let (lqr, fstsmc) = compare(&["--gains", "out/gains.toml"], "cmp");
+        let (plain_lqr, plain_fstsmc) = compare(&[], "plain");
+        assert_eq!(lqr, doc["metrics"]["tuned"], "{name}");
+        assert_ne!(lqr, plain_lqr, "{name}");
+        assert_eq!(fstsmc, plain_fstsmc, "{name}");
         // the table prints lqr's tuned weights against their defaults
         let (code, table, stderr) = susp(
             &d,

@@ -51,7 +51,7 @@ pub fn gains_toml_for(
         )
     } else if controller == ControllerKind::Lqr {
         String::from(
-            "# lqr weights found by `susp tune` (read them with `susp simulate --controller lqr --gains FILE`, with the same config: its [preview] gives the preview gains of these weights); the five sliding-mode keys are the base gains, which lqr does not read\n",
+            "# lqr weights found by `susp tune` (read them with `susp simulate --controller lqr --gains FILE`, with the same config: its [preview] gives the preview gains of these weights; `compare --gains FILE` runs lqr with them, the other controllers with the config's gains); the five sliding-mode keys are the base gains, which lqr does not read\n",
         )
     } else {
         String::from(
@@ -73,7 +73,7 @@ pub fn gains_toml_for(
     ));
     if force_loop.kind != ForceLoopKind::Pid && controller == ControllerKind::Lqr {
         text.push_str(&format!(
-            "# tuned through the `{}` force loop, whose tuned gains are in [force_loop] below: simulate --controller lqr --gains runs lqr through it (kp, ki, kd are not read by it; compare and figures --gains give a file's loop gains and gains to fstsmc and the semi-active laws only)\n",
+            "# tuned through the `{}` force loop, whose tuned gains are in [force_loop] below: simulate --controller lqr --gains runs lqr through it, compare --gains gives them to lqr (kp, ki, kd are not read by it)\n",
             force_loop.kind.name(),
         ));
     } else if force_loop.kind != ForceLoopKind::Pid && !semi_active {
@@ -132,10 +132,12 @@ pub fn semi_active_keys(controller: ControllerKind, gains: &Gains) -> String {
     text
 }
 
-/// The lines `key = value` of lqr's two weights, which its tune searches.
+/// The lines of an lqr tune's file: the mode it was tuned for (`controller = "lqr"`, so that
+/// `compare`, `response` and `limit --gains` give lqr the file's gains and loop gains:
+/// [`crate::config::GainsFile::tuned_for`]) and lqr's two weights, which its tune searches.
 pub fn lqr_keys(gains: &Gains) -> String {
     format!(
-        "lqr_rho_tyre = {:?}\nlqr_rho_defl = {:?}\n",
+        "controller = \"lqr\"\nlqr_rho_tyre = {:?}\nlqr_rho_defl = {:?}\n",
         gains.lqr_rho_tyre, gains.lqr_rho_defl
     )
 }
