@@ -184,12 +184,12 @@ where
     } else {
         let timing = config.timing_for(road_kind);
         let mut text = format!(
-            "{model} car, {road_kind} road ({}), {} s at dt = {} s, controllers sampled every {} s, force loop {}, one per corner\n\n",
+            "{model} car, {road_kind} road ({}), {} s at dt = {} s, controllers sampled every {} s, {}, one per corner\n\n",
             road_note(config, road_kind, &tracks),
             timing.duration_s,
             timing.dt_s,
             timing.ts_s,
-            config.force_loop.kind
+            config.drive_note()
         );
         text.push_str(&metrics_table_of(&table, &rows, config.actuator_kind));
         for w in &warnings {

@@ -174,11 +174,11 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
         emit(&text)?;
     } else {
         let mut text = format!(
-            "{road_kind} road, {} s at dt = {} s, controller sampled every {} s, force loop {}\n\n",
+            "{road_kind} road, {} s at dt = {} s, controller sampled every {} s, {}\n\n",
             config.timing_for(road_kind).duration_s,
             config.timing.dt_s,
             config.timing.ts_s,
-            config.force_loop.kind
+            config.drive_note()
         );
         text.push_str(&metrics_table_on(&table, config.actuator_kind));
         for w in warnings(&runs) {

@@ -181,6 +181,18 @@ impl Config {
         })
     }
 
+    /// What drives the active modes, for a run's header: the force loop's kind on the
+    /// hydraulic actuator; the ideal actuator and the semi-active damper have none.
+    pub fn drive_note(&self) -> String {
+        match self.actuator_kind {
+            ActuatorKind::Hydraulic => format!("force loop {}", self.force_loop.kind),
+            ActuatorKind::Ideal => {
+                "ideal actuator (Fa = Fd from each sample), no force loop".into()
+            }
+            ActuatorKind::SemiActive => "semi-active damper, no force loop".into(),
+        }
+    }
+
     /// What every controller is designed with: the nominal body mass, the valve limit, Ts, the
     /// nominal vehicle and actuator, and the force loop.
     pub fn controller_design(&self) -> ControllerDesign {

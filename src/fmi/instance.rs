@@ -494,9 +494,14 @@ impl Instance {
 
     /// The plant's actuator input (valve command) and the command recorded in the metrics.
     fn plant_command(&self) -> Command {
+        let valve_v = self.input(Role::Valve);
         Command {
             desired_force_n: self.input(Role::DesiredForce),
-            valve_v: self.input(Role::Valve),
+            // as the plant takes it ([`Dynamics::valve_taken`]: 0 on the ideal actuator)
+            valve_v: self
+                .run
+                .as_ref()
+                .map_or(valve_v, |run| run.plant.valve_taken(valve_v)),
         }
     }
 

@@ -533,6 +533,17 @@ impl<L: Lane, const C: usize> CarDynamics<L, C> {
     }
 
     #[inline(always)]
+    fn valve_taken_of(&self, valve_v: [L; C]) -> [L; C] {
+        std::array::from_fn(|c| {
+            if self.corners[c].actuation() == Actuation::Ideal {
+                L::splat(0.0)
+            } else {
+                valve_v[c]
+            }
+        })
+    }
+
+    #[inline(always)]
     fn start_of<S: States<L>>(&self, x: &mut S, c_cmd_n_s_m: [L; C]) {
         if self.actuation() == Actuation::SemiActive {
             for (c, cmd) in c_cmd_n_s_m.into_iter().enumerate() {
@@ -593,6 +604,11 @@ macro_rules! car_dynamics {
             #[inline(always)]
             fn hold(&self, x: &mut Self::State, desired_force_n: [L; $corners]) {
                 self.hold_of(x, desired_force_n)
+            }
+
+            #[inline(always)]
+            fn valve_taken(&self, valve_v: [L; $corners]) -> [L; $corners] {
+                self.valve_taken_of(valve_v)
             }
 
             #[inline(always)]

@@ -138,6 +138,14 @@ pub trait Dynamics<L: Lane> {
     fn hold(&self, x: &mut Self::State, desired_force_n: Self::Input) {
         let _ = (x, desired_force_n);
     }
+    /// The valve command `valve_v` of a sample as this plant takes it, which is what the run's
+    /// observers see (the metrics' valve measures, the CSV's `u`): the command itself, except
+    /// where an actuator has no valve (the ideal one, [`IdealForceCar`]): there the force loop's
+    /// output drives nothing, and the plant records 0.
+    #[inline(always)]
+    fn valve_taken(&self, valve_v: Self::Input) -> Self::Input {
+        valve_v
+    }
     /// Called once, at the first sample (t = 0) after [`Self::hold`], with the first held
     /// input: a plant with a lagged input state starts it at its equilibrium under that input,
     /// since the car stood at rest under its controller before t = 0 (the semi-active
@@ -396,6 +404,16 @@ impl<L: Lane> Dynamics<L> for QuarterCarDynamics<L> {
     fn hold(&self, x: &mut [L; N_STATES], desired_force_n: L) {
         if self.actuation == Actuation::Ideal {
             x[FA] = desired_force_n;
+        }
+    }
+
+    /// The ideal actuator has no valve: 0.
+    #[inline(always)]
+    fn valve_taken(&self, valve_v: L) -> L {
+        if self.actuation == Actuation::Ideal {
+            L::splat(0.0)
+        } else {
+            valve_v
         }
     }
 

@@ -328,7 +328,8 @@ where
 pub type Wheels<L, P> = <<P as Dynamics<L>>::Heights as WheelHeights>::Lanes<L>;
 
 /// A controller sample of [`run_lanes`] at state `x` and road heights `road_m` [m]: the
-/// command to hold until the next sample, with the plant's [`Dynamics::hold`] applied to `x`.
+/// command to hold until the next sample, with the plant's [`Dynamics::hold`] applied to `x`
+/// and its valve command as the plant takes it ([`Dynamics::valve_taken`]).
 /// The FMU (`crate::fmi`) samples through it too.
 #[inline(always)]
 pub fn sample<L, P, C>(
@@ -342,8 +343,9 @@ where
     P: Dynamics<L> + ?Sized,
     C: Controller<L, P::State, P::Input, Wheels<L, P>> + ?Sized,
 {
-    let command = controller.update_on_road(x, road_m.lanes::<L>());
+    let mut command = controller.update_on_road(x, road_m.lanes::<L>());
     plant.hold(x, command.desired_force_n);
+    command.valve_v = plant.valve_taken(command.valve_v);
     command
 }
 

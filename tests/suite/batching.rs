@@ -162,6 +162,25 @@ fn robustness_gives_the_same_bits_on(actuator: &str) {
     .ok();
     assert_eq!(reference[fstsmc].2[10], metric_bits(&direct));
     assert_ne!(reference[fstsmc].2[0], reference[fstsmc].2[1]);
+    // the ideal actuator has no valve: in every lane its valve measures are 0, the hydraulic
+    // one's valve is used by every active law
+    let valve: Vec<usize> = direct
+        .unwrap()
+        .values()
+        .enumerate()
+        .filter(|(_, (m, _))| m.key.contains("valve"))
+        .map(|(i, _)| i)
+        .collect();
+    assert_eq!(valve.len(), 3);
+    for (_, kind, runs) in &reference {
+        if !kind.is_active() {
+            continue;
+        }
+        for run in runs.iter().flatten() {
+            let used = valve.iter().any(|&i| run[i] != 0.0f64.to_bits());
+            assert_eq!(used, actuator == "hydraulic", "{actuator} {kind:?}");
+        }
+    }
 }
 
 /// One cell of a sweep as bits: its road, controller and each draw's metrics (`None`: diverged).

@@ -233,6 +233,45 @@ fn simulate_fstsmc_writes_both_runs() {
     );
 }
 
+/// The ideal actuator has no valve: its runs record u = 0 and report no valve measure (the
+/// force loop's output, computed by the controller, drives nothing), and the header says no
+/// force loop runs; the hydraulic actuator's run of the same law has them.
+#[test]
+fn the_ideal_actuators_runs_have_no_valve_and_no_force_loop() {
+    for (actuator, has_valve) in [("ideal", false), ("hydraulic", true)] {
+        let dir = tempfile::tempdir().unwrap();
+        let config = write_config(dir.path(), &format!("[actuator]\nkind = \"{actuator}\"\n"));
+        let config = config.to_str().unwrap();
+        let args = ["--config", config, "--controller", "lqr", "--duration", "1"];
+        let (table, _) = simulate_ok(dir.path(), &args);
+        assert_eq!(table.contains("force loop pid"), has_valve, "{table}");
+        assert_eq!(table.contains("no force loop"), !has_valve, "{table}");
+        let (header, active) = read_csv(&dir.path().join("out/bump-lqr.csv"));
+        let u = column(&header, "u");
+        assert_eq!(active.iter().any(|r| r[u] != 0.0), has_valve, "{actuator}");
+        let mut json_args = args.to_vec();
+        json_args.push("--json");
+        let (doc, _) = simulate_ok(dir.path(), &json_args);
+        let doc: serde_json::Value = serde_json::from_str(&doc).unwrap();
+        let lqr = &doc["metrics"]["lqr"];
+        assert!(
+            lqr["peak_actuator_force_n"].as_f64().unwrap() > 0.0,
+            "{actuator}"
+        );
+        for key in [
+            "rms_valve_v",
+            "valve_chatter_v_s",
+            "valve_saturation_fraction",
+        ] {
+            assert_eq!(
+                lqr[key].as_f64().unwrap() != 0.0,
+                has_valve,
+                "{actuator}: {key}"
+            );
+        }
+    }
+}
+
 #[test]
 fn simulate_json_prints_one_document_with_both_runs() {
     let dir = tempfile::tempdir().unwrap();
