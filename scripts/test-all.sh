@@ -34,12 +34,15 @@ echo "== cargo test --release --workspace (the core crate, the binding's adapter
 cargo test --locked --release --workspace
 echo "== the release CLI the Python tests compare with, and libsusp_fmi.so, the FMUs' library"
 # the default members (not --bin susp): the core, its binary and susp-fmi's cdylib; after the
-# tests' build this should only link. A recompiled crate means the features diverged again.
+# tests' build this should only link, and compile susp-fmi's small cdylib (the tests built its
+# test harness, not the library; about 1 s). Another recompiled crate means the features
+# diverged again.
 build_log=$(mktemp)
 cargo build --locked --release 2>&1 | tee "$build_log"
-if grep -q '^ *Compiling ' "$build_log"; then
+recompiled=$(grep '^ *Compiling ' "$build_log" | awk '{print $2}' | grep -v '^susp-fmi$' | tr '\n' ' ' || true)
+if [ -n "$recompiled" ]; then
     echo "warning: the release build recompiled what the tests' build had compiled (features differ" \
-        "between them; see the feature unification in Cargo.toml): $(grep '^ *Compiling ' "$build_log" | awk '{print $2}' | tr '\n' ' ')" >&2
+        "between them; see the feature unification in Cargo.toml): $recompiled" >&2
 fi
 rm -f "$build_log"
 
